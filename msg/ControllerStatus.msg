@@ -36,3 +36,6 @@ bool setpoint_sent           # false while the autopilot flies a task (take-off,
 uint32 commands_rejected     # operator commands refused since start (NaN, out of range, stale)
 bool teleop_link_ok          # a valid operator command arrived within the timeout
 bool odometry_ok             # /state/odometry arrived within odometry_timeout_s
+uint8 localization_health    # state estimator's health (EstimatorStatus HEALTH_*: 0 OK, 1 DEGRADED,
+                             # 2 LOST); OK when no estimator reports (ground-truth localization)
+string localization_reason   # why it is not OK

@@ -1,0 +1,17 @@
+# State of state_estimator, published at status_rate_hz.
+
+uint8 HEALTH_OK = 0        # fused with visual odometry
+uint8 HEALTH_DEGRADED = 1  # dead reckoning on IMU and height: the controller stops tele-operation
+uint8 HEALTH_LOST = 2      # no usable VO for longer than lost_timeout_s: the controller lands
+
+Header header
+uint8 health
+string health_name
+string reason                      # why DEGRADED / LOST; empty when OK
+float32 vo_age_s                   # time since the last accepted VO update (sim/ROS time)
+uint32 vo_updates_accepted
+uint32 vo_updates_rejected         # chi-square gate or too old for the buffer
+uint32 height_updates_accepted
+uint32 height_updates_rejected
+geometry_msgs/Vector3 position_std_m  # square roots of the position covariance diagonal
+float32 velocity_std_mps           # largest velocity standard deviation
