@@ -9,16 +9,18 @@ surface_teleop_core_library(vision
   LIBS opencv_core opencv_imgproc
   INCLUDES ${OpenCV_INCLUDE_DIRS})
 # The matcher's inner loops are written for the vectoriser and intrinsics: full optimisation
-# whatever the build type. SSE2 (the x86-64 baseline) is always used; with
-# SURFACE_TELEOP_VISION_NATIVE the library is compiled for the build machine's CPU, which
-# enables the AVX2 / AVX-512 paths (the dense stage runs 8 / 16 pixels at a time)
-# but makes the binary specific to that CPU: set it OFF to build portable binaries.
-option(SURFACE_TELEOP_VISION_NATIVE "Compile the vision library for the build machine's CPU" ON)
+# whatever the build type. The default build targets x86-64-v3 (AVX2, FMA): the paper's NUC7i7
+# has AVX2 and no AVX-512, so the default binary runs there and is the one the benchmarks
+# measure. SURFACE_TELEOP_VISION_NATIVE compiles for the build machine's CPU instead (AVX-512
+# where it has it), which makes the binary specific to that CPU.
+option(SURFACE_TELEOP_VISION_NATIVE "Compile the vision library for the build machine's CPU" OFF)
 # -Wno-maybe-uninitialized: GCC 12's own AVX-512 intrinsic headers trip it (their
 # _mm512_undefined_* placeholders), a false positive that would bury real warnings.
 target_compile_options(surface_teleop_vision PRIVATE -O3 -Wno-maybe-uninitialized)
 if(SURFACE_TELEOP_VISION_NATIVE)
   target_compile_options(surface_teleop_vision PRIVATE -march=native)
+else()
+  target_compile_options(surface_teleop_vision PRIVATE -march=x86-64-v3)
 endif()
 
 surface_teleop_unit_test(vision_elas_matcher_test
