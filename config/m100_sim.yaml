@@ -26,6 +26,7 @@ vehicle:
   thrust_time_constant_s: 0.03
   max_tilt_rad: 0.610865       # 35 deg
   max_yaw_rate_rad_s: 2.617994  # 150 deg/s
+  landed_base_height_m: 0.148  # base_link above the floor on the skids (urdf/m100.urdf)
 
 autopilot:
   command_latency_s: 0.02

@@ -264,10 +264,6 @@ void M100SimNode::captureStereo(const ros::Time& stamp)
   const sim::QuadrotorModel& vehicle = sim_->vehicle();
   Eigen::Isometry3d T_M_B = Eigen::Isometry3d::Identity();
   T_M_B.translation() = vehicle.state().position_m;
-  // The point-mass model puts base_link on the floor when landed; the real frame stands on
-  // its skids (urdf/m100.urdf), which keeps the rig above the floor.
-  const double min_z_m = vehicle.floorHeight() + stereo_camera_->config().rig.landed_base_height_m;
-  T_M_B.translation().z() = std::max(T_M_B.translation().z(), min_z_m);
   T_M_B.linear() = vehicle.orientation().toRotationMatrix();
   stereo_camera_->capture(stamp, T_M_B, vehicle.state().velocity_mps,
                           vehicle.angularVelocityBody());

@@ -37,6 +37,7 @@ sim::M100Sim::Config readM100SimConfig(const ParamReader& p)
   p.read("vehicle/yaw_rate_time_constant_s", &v.yaw_rate_time_constant_s);
   p.read("vehicle/thrust_time_constant_s", &v.thrust_time_constant_s);
   p.read("vehicle/max_tilt_rad", &v.max_tilt_rad);
+  p.read("vehicle/landed_base_height_m", &v.landed_base_height_m);
   p.read("vehicle/max_yaw_rate_rad_s", &v.max_yaw_rate_rad_s);
 
   sim::M100Autopilot::Config& a = c.autopilot;

@@ -32,9 +32,9 @@ M100Sim::M100Sim(const Config& config)
     laser_(config_.laser),
     battery_(config_.battery)
 {
-  const Eigen::Vector3d start(config_.initial_x_m, config_.initial_y_m, config_.initial_z_m);
-  vehicle_.reset(start, config_.initial_yaw_rad);
-  autopilot_.setHome(start);
+  const Eigen::Vector3d floor(config_.initial_x_m, config_.initial_y_m, config_.initial_z_m);
+  vehicle_.reset(floor, config_.initial_yaw_rad);
+  autopilot_.setHome(vehicle_.state().position_m);
 }
 
 void M100Sim::step()
@@ -90,7 +90,8 @@ double M100Sim::readBarometricHeight(double dt_s)
 double M100Sim::readLaserRange()
 {
   const QuadrotorModel::State& s = vehicle_.state();
-  return laser_.measure(s.position_m.z() - vehicle_.floorHeight(), s.roll_rad, s.pitch_rad);
+  // The telemeter sits at the skids' level: it reads 0 on the ground.
+  return laser_.measure(s.position_m.z() - vehicle_.landedHeight(), s.roll_rad, s.pitch_rad);
 }
 
 std::string validate(const M100Sim::Config& c)

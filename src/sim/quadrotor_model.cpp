@@ -28,6 +28,7 @@ void QuadrotorModel::reset(const Eigen::Vector3d& position_m, double yaw_rad)
 {
   state_ = State();
   state_.position_m = position_m;
+  state_.position_m.z() += config_.landed_base_height_m;
   state_.yaw_rad = wrapAngle(yaw_rad);
   floor_height_m_ = position_m.z();
 }
@@ -81,10 +82,10 @@ void QuadrotorModel::step(const AttitudeThrustCommand& command,
   s.velocity_mps += s.acceleration_mps2 * dt_s;
   s.position_m += s.velocity_mps * dt_s;
 
-  if (s.position_m.z() <= floor_height_m_)
+  if (s.position_m.z() <= landedHeight())
   {
     // Touchdown: the landing gear absorbs the impact (no bounce).
-    s.position_m.z() = floor_height_m_;
+    s.position_m.z() = landedHeight();
     s.velocity_mps.setZero();
     s.acceleration_mps2.setZero();
     s.roll_rad = s.pitch_rad = 0.0;
@@ -139,7 +140,8 @@ std::string validate(const QuadrotorModel::Config& c)
       .positive("yaw_rate_time_constant_s", c.yaw_rate_time_constant_s)
       .positive("thrust_time_constant_s", c.thrust_time_constant_s)
       .inRange("max_tilt_rad", c.max_tilt_rad, 1e-3, M_PI / 2 - 1e-3)
-      .positive("max_yaw_rate_rad_s", c.max_yaw_rate_rad_s);
+      .positive("max_yaw_rate_rad_s", c.max_yaw_rate_rad_s)
+      .inRange("landed_base_height_m", c.landed_base_height_m, 0.0, 2.0);
   return check.error();
 }
 

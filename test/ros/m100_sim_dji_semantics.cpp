@@ -175,10 +175,14 @@ TEST(M100SimDjiSemantics, TakeoffWorksWithoutAuthority)
 {
   ASSERT_TRUE(probe->waitFor([] { return probe->haveData(); }, 20.0)) << "no data from m100_sim";
   EXPECT_EQ(probe->status(), 1);
+  // base_link stands on the skids when landed (vehicle/landed_base_height_m): the take-off
+  // climbs takeoff_height_m above that.
+  const double landed_height = probe->height();
+  EXPECT_NEAR(landed_height, 0.148, 0.01);
   ASSERT_TRUE(probe->callTask(surface_teleop::DroneTaskControl::Request::TASK_TAKEOFF));
   ASSERT_TRUE(probe->waitFor([] { return probe->status() == 3; }, 10.0));
   EXPECT_EQ(probe->statusHistory(), (std::vector<int>{1, 2, 3}));
-  EXPECT_NEAR(probe->height(), 1.2, 0.1);
+  EXPECT_NEAR(probe->height() - landed_height, 1.2, 0.1);
 }
 
 TEST(M100SimDjiSemantics, SetpointsWithoutAuthorityAreIgnored)

@@ -42,6 +42,9 @@ public:
     double thrust_time_constant_s = 0.03;              // motor and propeller spin-up
     double max_tilt_rad = 35.0 * M_PI / 180.0;         // DJI limit on the roll/pitch setpoints
     double max_yaw_rate_rad_s = 150.0 * M_PI / 180.0;  // DJI limit on the yaw-rate setpoint
+    // base_link above the floor when landed (the real frame stands on its skids: 0.148 m on the
+    // M100 of urdf/m100.urdf); 0 makes it a point mass resting on its centre.
+    double landed_base_height_m = 0.0;
   };
 
   struct State
@@ -61,7 +64,8 @@ public:
 
   explicit QuadrotorModel(const Config& config);
 
-  // Places the vehicle at rest on the floor; the floor is at position.z().
+  // Places the vehicle at rest on the floor: the floor is at position.z(), base_link stands
+  // landed_base_height_m above it.
   void reset(const Eigen::Vector3d& position_m, double yaw_rad);
   // Overrides the state, keeping the floor (tests start a flight in the air with it).
   void setState(const State& state)
@@ -85,6 +89,11 @@ public:
   double floorHeight() const
   {
     return floor_height_m_;
+  }
+  // Height of base_link when the vehicle stands on the floor.
+  double landedHeight() const
+  {
+    return floor_height_m_ + config_.landed_base_height_m;
   }
 
   // Rotation FLU body -> ENU map.

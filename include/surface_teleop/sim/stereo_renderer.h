@@ -35,8 +35,6 @@ struct StereoRig
 {
   Eigen::Vector3d left_optical_in_base_m = Eigen::Vector3d(0.16, 0.135, -0.06);
   double baseline_m = 0.27;
-  // base_link above the floor when landed: skids 0.14 m below it, 8 mm in radius.
-  double landed_base_height_m = 0.148;
   // T_B_L: left optical frame (z forward, x right, y down) in base_link (FLU).
   Eigen::Isometry3d leftInBase() const;
   // T_L_R: right optical frame in the left one (rectified: a pure x translation).
