@@ -5,6 +5,8 @@ frame_id: map
 odometry_timeout_s: 0.2      # no /state/odometry for this long: no setpoint, error logged
 marker_rate_hz: 5.0
 service_timeout_s: 2.0       # wait for the autopilot's services
+estimator_status_topic: /state_estimator/status  # health: DEGRADED holds, LOST lands
+estimator_status_timeout_s: 1.0  # once heard, silent this long: DEGRADED
 
 input:                       # operator input shaping, eq. (9)
   max_speed_mps: 0.5         # v_max

@@ -42,6 +42,20 @@ std::string toString(MissionState state)
   return "UNKNOWN";
 }
 
+std::string toString(LocalizationHealth health)
+{
+  switch (health)
+  {
+    case LocalizationHealth::kOk:
+      return "OK";
+    case LocalizationHealth::kDegraded:
+      return "DEGRADED";
+    case LocalizationHealth::kLost:
+      return "LOST";
+  }
+  return "UNKNOWN";
+}
+
 std::string validate(const MissionConfig& c)
 {
   std::ostringstream out;
@@ -151,13 +165,15 @@ bool SurfaceController::setSurface(const SurfaceSpec& spec, std::string* reason)
 
 bool SurfaceController::canTakeoff(std::string* reason) const
 {
+  std::string why;
   if (state_ != MissionState::kIdle)
-  {
-    if (reason)
-      *reason = "take-off needs IDLE (state is " + toString(state_) + ")";
-    return false;
-  }
-  return true;
+    why = "take-off needs IDLE (state is " + toString(state_) + ")";
+  else if (localization_ != LocalizationHealth::kOk)
+    why = "take-off needs the localization OK (it is " + toString(localization_) + ": " +
+          localization_reason_ + ")";
+  if (reason && !why.empty())
+    *reason = why;
+  return why.empty();
 }
 
 void SurfaceController::takeoffStarted(double now_s)
@@ -176,6 +192,9 @@ bool SurfaceController::requestEngage(std::string* reason)
   else if (state_ != MissionState::kHold && state_ != MissionState::kTeleop &&
            state_ != MissionState::kApproach)
     why = "engage needs the MAV in the air (state is " + toString(state_) + ")";
+  else if (localization_ != LocalizationHealth::kOk)
+    why = "engage needs the localization OK (it is " + toString(localization_) + ": " +
+          localization_reason_ + ")";
   if (!why.empty())
   {
     if (reason)
@@ -183,6 +202,7 @@ bool SurfaceController::requestEngage(std::string* reason)
     return false;
   }
   hold_requested_ = false;
+  suspended_approach_ = false;
   if (state_ == MissionState::kHold && !hold_on_surface_)
   {
     approach_reference_ = hold_point_;  // the reference starts where it is: no jump
@@ -209,6 +229,7 @@ bool SurfaceController::requestHold(std::string* reason)
       break;
     case MissionState::kHold:
       hold_requested_ = true;
+      suspended_approach_ = false;
       break;
     default:
       why = "hold needs the MAV in the air (state is " + toString(state_) + ")";
@@ -231,6 +252,7 @@ bool SurfaceController::canLand(std::string* reason) const
 
 void SurfaceController::landingStarted()
 {
+  suspended_approach_ = false;
   transition(MissionState::kLanding, "autopilot landing task accepted");
 }
 
@@ -241,6 +263,42 @@ void SurfaceController::onFlightStatus(FlightStatus status, double now_s)
     pending_capture_hold_ = true;  // hold where the take-off ended, at the next state
   else if (state_ == MissionState::kLanding && status == FlightStatus::kOnGroundStandby)
     transition(MissionState::kIdle, "landed");
+}
+
+void SurfaceController::onLocalizationHealth(LocalizationHealth health, const std::string& reason)
+{
+  const LocalizationHealth before = localization_;
+  localization_ = health;
+  localization_reason_ = reason;
+  if (health == before)
+    return;
+  const std::string why =
+      "localization " + toString(health) + (reason.empty() ? "" : ": " + reason);
+  if (health != LocalizationHealth::kOk)
+  {
+    if (state_ == MissionState::kTeleop)
+      enterHold(surface_->project(last_state_.position, subplane_).xi_des, true,
+                why + "; tele-operation suspended");
+    else if (state_ == MissionState::kApproach)
+    {
+      suspended_approach_ = true;
+      enterHold(approach_reference_, false, why + "; approach suspended");
+    }
+    return;
+  }
+  if (state_ == MissionState::kHold && suspended_approach_ && !hold_requested_)
+  {
+    suspended_approach_ = false;
+    approach_reference_ = hold_point_;
+    transition(MissionState::kApproach, why + "; approach resumed");
+  }
+}
+
+bool SurfaceController::landingWanted() const
+{
+  return localization_ == LocalizationHealth::kLost &&
+         (state_ == MissionState::kHold || state_ == MissionState::kApproach ||
+          state_ == MissionState::kTeleop);
 }
 
 bool SurfaceController::onOperatorCommand(const OperatorCommand& command, double now_s,
@@ -289,7 +347,10 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
   }
 
   // Mission transitions driven by the operator and the flight.
-  if (state_ == MissionState::kHold && hold_on_surface_ && !hold_requested_ && has_input)
+  const bool localized = localization_ == LocalizationHealth::kOk;
+  out.localization = localization_;
+  if (state_ == MissionState::kHold && hold_on_surface_ && !hold_requested_ && has_input &&
+      localized)
     transition(MissionState::kTeleop, "operator input");
   else if (state_ == MissionState::kTeleop && !enabled)
     enterHold(projection.xi_des, true,

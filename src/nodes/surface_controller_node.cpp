@@ -8,6 +8,7 @@
 #include <std_msgs/UInt8.h>
 #include <std_srvs/Trigger.h>
 #include <surface_teleop/DroneTaskControl.h>
+#include <surface_teleop/EstimatorStatus.h>
 #include <surface_teleop/SDKControlAuthority.h>
 
 #include <atomic>
@@ -46,6 +47,9 @@ public:
                                  ros::TransportHints().tcpNoDelay());
     flight_status_sub_ =
         nh_.subscribe("/dji_sdk/flight_status", 10, &SurfaceControllerNode::onFlightStatus, this);
+    // With ground-truth localization nobody publishes it: the health stays OK.
+    estimator_status_sub_ =
+        nh_.subscribe(estimator_status_topic_, 10, &SurfaceControllerNode::onEstimatorStatus, this);
     authority_client_ = nh_.serviceClient<SDKControlAuthority>("/dji_sdk/sdk_control_authority");
     task_client_ = nh_.serviceClient<DroneTaskControl>("/dji_sdk/drone_task_control");
     services_ = {pnh_.advertiseService("set_surface", &SurfaceControllerNode::onSetSurface, this),
@@ -67,6 +71,11 @@ private:
     params.read("odometry_timeout_s", &odometry_timeout_s_);
     params.read("marker_rate_hz", &marker_rate_hz_);
     params.read("service_timeout_s", &service_timeout_s_);
+    params.read("estimator_status_topic", &estimator_status_topic_);
+    params.read("estimator_status_timeout_s", &estimator_status_timeout_s_);
+    if (!(estimator_status_timeout_s_ > 0.0) || estimator_status_timeout_s_ > 10.0)
+      throw ros_glue::ParameterError("parameter " + pnh_.resolveName("estimator_status_timeout_s") +
+                                     " must be in (0, 10] s");
     if (!(odometry_timeout_s_ > 0.0) || odometry_timeout_s_ > 5.0)
       throw ros_glue::ParameterError("parameter " + pnh_.resolveName("odometry_timeout_s") +
                                      " must be in (0, 5] s");
@@ -126,12 +135,57 @@ private:
                                 ros::Time::now().toSec());
   }
 
+  void onEstimatorStatus(const EstimatorStatus& msg)
+  {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      last_estimator_status_ = ros::Time::now();
+      has_estimator_status_ = true;
+      const auto health = msg.health <= EstimatorStatus::HEALTH_LOST
+                              ? static_cast<control::LocalizationHealth>(msg.health)
+                              : control::LocalizationHealth::kLost;
+      controller_->onLocalizationHealth(health, msg.reason);
+    }
+    landIfLocalizationLost();
+  }
+
+  // A LOST localization cannot hold the MAV on its surface any more: the autopilot's own
+  // landing (vertical, on its velocity aiding) is the safest thing left.
+  void landIfLocalizationLost()
+  {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!controller_->landingWanted() || landing_call_pending_)
+        return;
+      landing_call_pending_ = true;
+    }
+    ROS_ERROR("surface_controller: localization LOST (%s): landing",
+              controller_->localizationReason().c_str());
+    std::string reason;
+    const bool accepted = callTask(DroneTaskControl::Request::TASK_LAND, &reason);
+    std::lock_guard<std::mutex> lock(mutex_);
+    landing_call_pending_ = false;
+    if (accepted && controller_->canLand(&reason))
+      controller_->landingStarted();
+    else if (!accepted)
+      ROS_ERROR_THROTTLE(1.0, "surface_controller: landing refused: %s", reason.c_str());
+  }
+
   // Without odometry there is nothing to control: no setpoint is sent, so the autopilot levels
   // the vehicle (DJI's behaviour when the stream stops); the operator is told.
   void onWatchdog(const ros::TimerEvent&)
   {
     std::lock_guard<std::mutex> lock(mutex_);
     const ros::Time now = ros::Time::now();
+    if (has_estimator_status_ &&
+        (now - last_estimator_status_).toSec() > estimator_status_timeout_s_ &&
+        controller_->localizationHealth() == control::LocalizationHealth::kOk)
+    {
+      ROS_ERROR("surface_controller: no %s for %.2f s", estimator_status_topic_.c_str(),
+                (now - last_estimator_status_).toSec());
+      controller_->onLocalizationHealth(control::LocalizationHealth::kDegraded,
+                                        "no estimator status");
+    }
     if (has_state_ && (now - last_odometry_time_).toSec() <= odometry_timeout_s_)
       return;
     if (controller_->state() != control::MissionState::kIdle)
@@ -248,6 +302,11 @@ private:
   double odometry_timeout_s_ = 0.2;
   double marker_rate_hz_ = 5.0;
   double service_timeout_s_ = 2.0;
+  std::string estimator_status_topic_ = "/state_estimator/status";
+  double estimator_status_timeout_s_ = 1.0;
+  bool has_estimator_status_ = false;
+  ros::Time last_estimator_status_;
+  bool landing_call_pending_ = false;
 
   std::unique_ptr<control::SurfaceController> controller_;
   control::ControlOutput output_;
@@ -257,7 +316,7 @@ private:
   ros::Time last_markers_;
 
   ros::Publisher setpoint_pub_, status_pub_, marker_pub_;
-  ros::Subscriber odometry_sub_, command_sub_, flight_status_sub_;
+  ros::Subscriber odometry_sub_, command_sub_, flight_status_sub_, estimator_status_sub_;
   ros::ServiceClient authority_client_, task_client_;
   std::vector<ros::ServiceServer> services_;
   ros::Timer watchdog_;

@@ -286,6 +286,8 @@ ControllerStatus toStatus(const control::ControlOutput& o, const control::Surfac
   s.commands_rejected = c.rejectedCommands();
   s.teleop_link_ok = o.link_ok;
   s.odometry_ok = odometry_ok;
+  s.localization_health = static_cast<std::uint8_t>(c.localizationHealth());
+  s.localization_reason = c.localizationReason();
   return s;
 }
 

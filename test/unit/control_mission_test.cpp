@@ -401,3 +401,82 @@ TEST(ControllerConfig, InvalidConfigIsRefusedNamingTheField)
   EXPECT_THROW(SurfaceController{c}, std::invalid_argument);
   EXPECT_EQ(validate(ControllerConfig()), "");
 }
+
+TEST_F(MissionTest, GivenLocalizationDegradedInTeleopThenHoldOnSurfaceAndResumeWhenOk)
+{
+  takeOffAndApproach();
+  OperatorCommand c;
+  c.enable = true;
+  c.v2_mps = 0.5;
+  for (int k = 0; k < 200; ++k)
+    ASSERT_EQ(tick(&c).state, MissionState::kTeleop);
+
+  // When the estimator reports dead reckoning, the operator's input is no longer flown.
+  controller.onLocalizationHealth(LocalizationHealth::kDegraded, "no VO for 0.4 s");
+  ControlOutput out = tick(&c);
+  EXPECT_EQ(out.state, MissionState::kHold);
+  EXPECT_TRUE(out.on_surface);
+  EXPECT_EQ(out.localization, LocalizationHealth::kDegraded);
+  std::string reason;
+  EXPECT_FALSE(controller.requestEngage(&reason));
+  EXPECT_NE(reason.find("DEGRADED"), std::string::npos) << reason;
+  EXPECT_FALSE(controller.landingWanted());
+  double worst = 0.0;
+  for (int k = 0; k < 100; ++k)
+  {
+    EXPECT_EQ(tick(&c).state, MissionState::kHold);  // the sticks are still pushed
+    worst = std::max(worst, controller.surface()->distance(mav.s.position));
+  }
+  EXPECT_LT(worst, 0.05);
+  EXPECT_LT(mav.s.velocity.norm(), 0.2);  // it stopped
+
+  // Then the input is flown again.
+  controller.onLocalizationHealth(LocalizationHealth::kOk, "");
+  tick(&c);
+  EXPECT_EQ(tick(&c).state, MissionState::kTeleop);
+}
+
+TEST_F(MissionTest, GivenLocalizationLostThenLandingWantedAndTakeoffRefused)
+{
+  std::string reason;
+  controller.onLocalizationHealth(LocalizationHealth::kDegraded, "VO not initialised");
+  EXPECT_FALSE(controller.canTakeoff(&reason));
+  EXPECT_NE(reason.find("localization"), std::string::npos) << reason;
+  EXPECT_FALSE(controller.landingWanted());  // on the ground: nothing to land
+  controller.onLocalizationHealth(LocalizationHealth::kOk, "");
+
+  takeOffAndApproach();
+  controller.onLocalizationHealth(LocalizationHealth::kLost, "no VO for 3 s");
+  EXPECT_TRUE(controller.landingWanted());
+  controller.landingStarted();
+  EXPECT_EQ(controller.state(), MissionState::kLanding);
+  EXPECT_FALSE(controller.landingWanted());
+}
+
+TEST_F(MissionTest, GivenLocalizationDegradedDuringApproachThenApproachResumesWhenOk)
+{
+  std::string reason;
+  controller.takeoffStarted(mav.s.stamp_s);
+  tick();
+  mav.s.position.z() = 1.2;
+  controller.onFlightStatus(FlightStatus::kInAirStandby, mav.s.stamp_s);
+  tick();
+  ASSERT_TRUE(controller.requestEngage(&reason)) << reason;
+  for (int k = 0; k < 100; ++k)
+    tick();
+  ASSERT_EQ(controller.state(), MissionState::kApproach);
+
+  controller.onLocalizationHealth(LocalizationHealth::kDegraded, "VO lost");
+  EXPECT_EQ(controller.state(), MissionState::kHold);
+  const Vector3d held = tick().xi_des;
+  for (int k = 0; k < 100; ++k)
+    EXPECT_LT((tick().xi_des - held).norm(), 1e-9);  // the reference waits
+
+  controller.onLocalizationHealth(LocalizationHealth::kOk, "");
+  EXPECT_EQ(controller.state(), MissionState::kApproach);
+  for (int k = 0; k < 3000 && controller.state() == MissionState::kApproach; ++k)
+    tick();
+  EXPECT_EQ(controller.state(), MissionState::kHold);
+  EXPECT_LT(controller.surface()->distance(mav.s.position),
+            controller.config().mission.capture_distance_m);
+}

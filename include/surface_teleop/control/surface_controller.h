@@ -46,6 +46,16 @@ enum class FlightStatus
   kFinishingLanding = 5
 };
 
+// Health of the localization the controller flies on (the state estimator's ~status).
+enum class LocalizationHealth
+{
+  kOk = 0,        // fused with visual odometry
+  kDegraded = 1,  // dead reckoning: tele-operation is suspended, the MAV holds
+  kLost = 2       // dead reckoning for too long: the MAV lands
+};
+
+std::string toString(LocalizationHealth health);
+
 struct MissionConfig
 {
   double approach_speed_mps = 0.3;          // speed of the reference onto the surface
@@ -100,6 +110,7 @@ struct ControlOutput
   double distance_to_surface_m = 0.0;
   double yaw_des_rad = 0.0;
   bool link_ok = false;
+  LocalizationHealth localization = LocalizationHealth::kOk;
 };
 
 class SurfaceController
@@ -131,6 +142,22 @@ public:
   void landingStarted();  // the autopilot accepted its landing task
 
   void onFlightStatus(FlightStatus status, double now_s);
+
+  // The localization's health. Not OK suspends tele-operation and the approach: the MAV holds
+  // where it is (on the surface if it was on it), refuses take-off and engage, and picks up
+  // where it was when the health is OK again (unless the operator asked for the hold).
+  // LOST also asks for a landing (landingWanted()): the node calls the autopilot's task.
+  void onLocalizationHealth(LocalizationHealth health, const std::string& reason);
+  LocalizationHealth localizationHealth() const
+  {
+    return localization_;
+  }
+  const std::string& localizationReason() const
+  {
+    return localization_reason_;
+  }
+  // True while the localization is LOST and the MAV is in the air and not landing yet.
+  bool landingWanted() const;
 
   // Operator command received at `now_s`; false with the reason when refused.
   bool onOperatorCommand(const OperatorCommand& command, double now_s, std::string* reason);
@@ -178,6 +205,11 @@ private:
   // Approach
   Eigen::Vector3d approach_reference_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach_target_ = Eigen::Vector3d::Zero();
+
+  // Localization
+  LocalizationHealth localization_ = LocalizationHealth::kOk;
+  std::string localization_reason_;
+  bool suspended_approach_ = false;  // the approach resumes when the localization is back
 
   // Tele-operation
   double zero_input_since_s_ = -1.0;
