@@ -1,6 +1,6 @@
 # surface_controller parameters (private namespace). Defaults fly the paper's experiments
 # (Section IV): v_max 0.5 m/s, omega_max 0.5 rad/s, d_act 0.2 m, k_rep 1.
-# Every key is documented in README.md, section "surface_controller".
+# Every key is documented in doc/surface_controller.md.
 frame_id: map
 odometry_timeout_s: 0.2      # no /state/odometry for this long: no setpoint, error logged
 marker_rate_hz: 5.0

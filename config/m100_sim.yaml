@@ -82,7 +82,7 @@ battery:
   hover_current_a: 16.0
   idle_current_a: 0.5
 
-# Simulated stereo camera (README.md, "Simulated warehouse and stereo camera"). Rendered only while someone subscribes
+# Simulated stereo camera (doc/m100_sim.md). Rendered only while someone subscribes
 # to the images; camera_info is published at rate_hz regardless.
 camera:
   enabled: true

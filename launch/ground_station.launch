@@ -2,13 +2,13 @@
   <!-- The operator's laptop: operator input (joystick, RC receiver over SBUS, or keyboard) and
        rviz with the operator panel. On another machine than the on-board side, set
        ROS_MASTER_URI to the NUC's master and ROS_IP to this machine's address first
-       (README.md, "On-board and ground-station launch files").
+       (doc/launch_files.md).
          roslaunch surface_teleop ground_station.launch input:=sbus device:=/dev/ttyUSB0 -->
   <arg name="rviz" default="true"/>
   <arg name="rviz_config" default="$(find surface_teleop)/config/rviz/ground_station.rviz"/>
   <arg name="joystick" default="true"
        doc="false: no operator input here (a scripted operator flies, or rviz only)"/>
-  <!-- passed to launch/ground_station_input.launch, see README.md, "Ground station: operator input" -->
+  <!-- passed to launch/ground_station_input.launch, see doc/ground_station_joystick.md -->
   <arg name="input" default="joystick" doc="joystick | sbus | keyboard"/>
   <arg name="device" default="" doc="empty: /dev/input/js0 (joystick), /dev/ttyUSB0 (sbus)"/>
   <arg name="mapping" default="vertical_surface" doc="vertical_surface | tunnel"/>

@@ -1,5 +1,5 @@
 <!-- Operator input on the ground station: joystick, RC receiver over SBUS, or keyboard
-     -> /teleop/command (50 Hz) and /teleop/link_status. See README.md, "Ground station: operator input". -->
+     -> /teleop/command (50 Hz) and /teleop/link_status. See doc/ground_station_joystick.md. -->
 <launch>
   <!-- joystick | sbus | keyboard (keyboard: fallback without a joystick; needs a terminal) -->
   <arg name="input" default="joystick"/>

@@ -9,7 +9,7 @@
 #   tunnel:   a train-wagon-like box (16 m long, 4.5 m wide with a 5.3 m skirt, roof at 2.9 m)
 #             on rails at W(12, -10), 0.5-1 m inside the tunnel's trapezoid (bottom 8 m,
 #             top 5 m, from 0.5 m to 3.5 m high).
-# Format and every key: README.md, "Simulated warehouse and stereo camera".
+# Format and every key: doc/scenes.md.
 name: onera_warehouse
 
 lighting: {ambient: 0.6, directional: 0.4, direction_to_light: [0.3, 0.2, 1.0]}

@@ -1,5 +1,5 @@
 // Parameters of the ground_station_joystick node -> the teleop core's Config structs, checked
-// once at start-up. Every parameter is documented in README.md, "Ground station: operator input".
+// once at start-up. Every parameter is documented in doc/ground_station_joystick.md.
 #pragma once
 
 #include "surface_teleop/ros/param_reader.h"

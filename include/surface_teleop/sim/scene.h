@@ -1,6 +1,6 @@
 // The simulated world seen by the stereo camera: planar, textured faces (boxes, rectangles,
 // faceted vertical cylinders) in the map frame, with procedural textures and a fixed light.
-// Loaded from YAML (config/scenes/, format in README.md, "Simulated warehouse and stereo camera")
+// Loaded from YAML (config/scenes/, format in doc/scenes.md)
 // or built in code. A Scene is immutable once built and can be shared by renderers on several
 // threads.
 #pragma once
