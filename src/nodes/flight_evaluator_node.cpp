@@ -2,6 +2,10 @@
 // ground-truth rate it writes the true position and velocity, the distance from the true
 // position to the virtual surface (computed with the controller's own surface code) and the
 // controller's status to <output_dir>/flight.csv; the surface outline goes to outline.csv.
+// The trajectories go to TUM files (`t x y z qx qy qz qw`, base_link in map, the format evo
+// reads): truth.tum (ground truth), estimate.tum (/state/odometry, what the controller flew on)
+// and vo.tum (/vo/odometry), so the localization can be scored against the truth;
+// estimate.csv adds the estimated velocity (map frame).
 // scripts/flight_report.py turns them into metrics.json and the plots of Figures 9-11.
 #include "surface_teleop/control/surface.h"
 #include "surface_teleop/ros/controller_conversions.h"
@@ -17,6 +21,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
+#include <map>
 #include <sstream>
 
 namespace surface_teleop
@@ -43,7 +49,17 @@ public:
     flight_ << "t,state,on_surface,x,y,z,vx,vy,vz,yaw,xi_des_x,xi_des_y,xi_des_z,v_des_x,v_des_y,"
                "v_des_z,v_op2,v_op3,v_f2,v_f3,subplane,active_edges,distance_true,"
                "distance_estimated,yaw_des,thrust_percent,outside_bounds\n";
+    for (const char* name : {"truth", "estimate", "vo"})
+    {
+      tum_[name].open(output_dir + "/" + name + ".tum");
+      tum_[name] << std::fixed << std::setprecision(6);
+    }
     flight_.precision(6);
+    estimate_csv_.open(output_dir + "/estimate.csv");
+    estimate_csv_ << "t,x,y,z,vx,vy,vz\n" << std::fixed << std::setprecision(6);
+    estimate_sub_ = nh.subscribe("/state/odometry", 200, &FlightEvaluatorNode::onEstimate, this);
+    vo_sub_ = nh.subscribe<nav_msgs::Odometry>(
+        "/vo/odometry", 50, [this](const nav_msgs::OdometryConstPtr& m) { writeTum("vo", *m); });
     truth_sub_ =
         nh.subscribe("/sim/ground_truth/odometry", 50, &FlightEvaluatorNode::onTruth, this);
     status_sub_ =
@@ -58,8 +74,27 @@ private:
     has_status_ = true;
   }
 
+  void writeTum(const std::string& name, const nav_msgs::Odometry& msg)
+  {
+    const auto& p = msg.pose.pose.position;
+    const auto& q = msg.pose.pose.orientation;
+    tum_[name] << msg.header.stamp.toSec() << ' ' << p.x << ' ' << p.y << ' ' << p.z << ' ' << q.x
+               << ' ' << q.y << ' ' << q.z << ' ' << q.w << '\n';
+  }
+
+  void onEstimate(const nav_msgs::Odometry& msg)
+  {
+    writeTum("estimate", msg);
+    const control::VehicleState estimate = ros_glue::fromMessage(msg);
+    estimate_csv_ << estimate.stamp_s << ',' << estimate.position.x() << ','
+                  << estimate.position.y() << ',' << estimate.position.z() << ','
+                  << estimate.velocity.x() << ',' << estimate.velocity.y() << ','
+                  << estimate.velocity.z() << '\n';
+  }
+
   void onTruth(const nav_msgs::Odometry& msg)
   {
+    writeTum("truth", msg);
     if (!has_status_)
       return;
     const control::VehicleState truth = ros_glue::fromMessage(msg);
@@ -81,7 +116,9 @@ private:
 
   control::SurfacePtr surface_;
   std::ofstream flight_;
-  ros::Subscriber truth_sub_, status_sub_;
+  std::map<std::string, std::ofstream> tum_;
+  std::ofstream estimate_csv_;
+  ros::Subscriber truth_sub_, status_sub_, estimate_sub_, vo_sub_;
   ControllerStatus status_;
   bool has_status_ = false;
 };
