@@ -175,6 +175,7 @@ SimStereoCamera::SimStereoCamera(ros::NodeHandle nh, const Config& config,
   left_info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("/stereo/left/camera_info", 10);
   right_info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("/stereo/right/camera_info", 10);
   depth_pub_ = nh.advertise<sensor_msgs::Image>("/sim/ground_truth/stereo_depth", 2);
+  blackout_sub_ = nh.subscribe("/sim/camera_blackout", 10, &SimStereoCamera::onBlackout, this);
   worker_ = std::thread(&SimStereoCamera::run, this);
   ROS_INFO_STREAM("m100_sim: stereo camera "
                   << config_.renderer.width_px << "x" << config_.renderer.height_px << " at "
@@ -196,6 +197,18 @@ std::uint64_t SimStereoCamera::framesSkipped() const
 {
   std::lock_guard<std::mutex> lock(mutex_);
   return skipped_;
+}
+
+void SimStereoCamera::onBlackout(const std_msgs::Float64& duration_s)
+{
+  if (!(duration_s.data >= 0.0 && duration_s.data <= 3600.0))
+  {
+    ROS_WARN("m100_sim: camera blackout of %f s refused: must be in [0, 3600] s", duration_s.data);
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  blackout_until_ = ros::Time::now() + ros::Duration(duration_s.data);
+  ROS_WARN("m100_sim: stereo camera black for %.2f s (fault injection)", duration_s.data);
 }
 
 void SimStereoCamera::publishInfo(const ros::Time& stamp)
@@ -236,6 +249,7 @@ void SimStereoCamera::capture(const ros::Time& stamp, const Eigen::Isometry3d& T
         poseBefore(T_M_B, velocity_M_mps, angular_velocity_B_rad_s, config_.exposure_time_s) *
         T_B_L;
     job_.depth_wanted = depth_wanted;
+    job_.black = stamp < blackout_until_;
     has_job_ = true;
   }
   wake_.notify_one();
@@ -255,7 +269,12 @@ void SimStereoCamera::run()
       has_job_ = false;
       busy_ = true;
     }
-    const sim::StereoRenderer::Frame frame = renderer_->render(job.T_M_L_open, job.T_M_L_close);
+    sim::StereoRenderer::Frame frame = renderer_->render(job.T_M_L_open, job.T_M_L_close);
+    if (job.black)
+    {
+      frame.left.setTo(0);
+      frame.right.setTo(0);
+    }
     left_image_pub_.publish(toImage(frame.left, job.stamp, left_info_.header.frame_id));
     right_image_pub_.publish(toImage(frame.right, job.stamp, right_info_.header.frame_id));
     publishInfo(job.stamp);

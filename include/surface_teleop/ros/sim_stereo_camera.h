@@ -7,6 +7,9 @@
 // and returns; a frame that falls due while the previous one is still rendering is skipped
 // (counted and reported). Nothing is rendered while nobody subscribes to the images or the
 // depth: only the camera_info pair goes out then. capture() must be called from one thread.
+//
+// Fault injection for tests: a std_msgs/Float64 of D seconds on /sim/camera_blackout makes the
+// pair black for the next D seconds of sim time (a lens cap, the lights going out).
 #pragma once
 
 #include "surface_teleop/ros/param_reader.h"
@@ -14,6 +17,7 @@
 
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
+#include <std_msgs/Float64.h>
 
 #include <Eigen/Geometry>
 
@@ -73,15 +77,18 @@ private:
     ros::Time stamp;
     Eigen::Isometry3d T_M_L_open, T_M_L_close;
     bool depth_wanted = false;
+    bool black = false;
   };
 
   void run();
   void publishInfo(const ros::Time& stamp);
+  void onBlackout(const std_msgs::Float64& duration_s);
 
   Config config_;
   std::unique_ptr<sim::StereoRenderer> renderer_;
   sensor_msgs::CameraInfo left_info_, right_info_;
   ros::Publisher left_image_pub_, right_image_pub_, left_info_pub_, right_info_pub_, depth_pub_;
+  ros::Subscriber blackout_sub_;
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;
@@ -90,6 +97,7 @@ private:
   bool stop_ = false;
   Job job_;
   std::uint64_t skipped_ = 0;
+  ros::Time blackout_until_;
   std::thread worker_;
 };
 
