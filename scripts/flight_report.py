@@ -2,8 +2,10 @@
 """flight_report: the paper's indicators (Section IV) and the plots of its Figures 9-11.
 
 Reads a run directory written by flight_evaluator and scripted_operator (flight.csv,
-outline.csv, timeline.json) and writes metrics.json, indicators.png, trajectory.png and
-summary.md there. Usable as a module: compute_metrics(run_dir) returns the metrics dict.
+outline.csv, timeline.json, and the trajectories truth.tum / estimate.tum / vo.tum) and writes
+metrics.json, indicators.png, trajectory.png, localization.png (when the MAV flew on visual
+odometry) and summary.md there. Usable as a module: compute_metrics(run_dir) returns the
+metrics dict.
 
     /usr/bin/python3 scripts/flight_report.py RUN_DIR [--title TITLE]
 """
@@ -15,6 +17,8 @@ import os
 import sys
 
 import numpy as np
+
+import localization_report
 
 # Paper, Section IV (real flights): share of time under 5 cm and 10 cm.
 PAPER = {
@@ -128,6 +132,12 @@ def compute_metrics(run_dir, scenario=None):
             "mean_m": float(np.average(d, weights=w)),
             "max_outside_bounds_m": float(data["outside_bounds"][sel].max()),
         },
+        # What the paper could plot: the distance the controller computed from its own estimate.
+        "distance_from_estimate": {
+            "under_5cm": float(w[np.abs(data["distance_estimated"][sel]) < 0.05].sum() / total),
+            "under_10cm": float(w[np.abs(data["distance_estimated"][sel]) < 0.10].sum() / total),
+            "max_m": float(np.nanmax(np.abs(data["distance_estimated"][sel]))),
+        },
         "velocity_tracking": {
             "horizontal_rms_mps": float(math.sqrt(np.average(horizontal_error ** 2, weights=w))),
             "vertical_rms_mps": float(math.sqrt(np.average(vertical_error ** 2, weights=w))),
@@ -152,7 +162,16 @@ def compute_metrics(run_dir, scenario=None):
         }
     if scenario in PAPER:
         metrics["paper"] = PAPER[scenario]
+    localization = localization_report.compute(run_dir, (t0, t1))
+    if localization is not None:
+        metrics["localization"] = localization_report.public(localization)
+        metrics["_localization"] = localization
     return metrics
+
+
+def public(metrics):
+    """The metrics without the time series kept for the plots (for metrics.json)."""
+    return {k: v for k, v in metrics.items() if not k.startswith("_")}
 
 
 def plot(run_dir, metrics, title):
@@ -178,6 +197,9 @@ def plot(run_dir, metrics, title):
                     ax.axvspan(t[start], t[i - 1], color=INPUT_COLOURS[kind[start]], lw=0)
                 start = i
     axes[0].plot(t, 100 * data["distance_true"][sel], "k", lw=0.8, label="distance (truth)")
+    if "_localization" in metrics:
+        axes[0].plot(t, 100 * np.abs(data["distance_estimated"][sel]), color="tab:purple", lw=0.6,
+                     alpha=0.8, label="distance (from the estimate)")
     axes[0].axhline(5, color="tab:orange", ls="--", lw=0.8, label="5 cm")
     axes[0].axhline(10, color="tab:red", ls="--", lw=0.8, label="10 cm")
     axes[0].set_ylabel("distance to surface (cm)")
@@ -242,6 +264,8 @@ def plot(run_dir, metrics, title):
     fig.tight_layout()
     fig.savefig(os.path.join(run_dir, "trajectory.png"), dpi=110)
     plt.close(fig)
+    if "_localization" in metrics:
+        localization_report.plot(run_dir, metrics["_localization"], t0)
 
 
 def summary_markdown(metrics, title):
@@ -264,11 +288,17 @@ def summary_markdown(metrics, title):
         rows.append(("plane transitions", "%d" % metrics["transitions"]["count"], "-"))
         rows.append(("max overshoot at a transition", "%.1f cm" % (100 * metrics["transitions"]["max_overshoot_m"]),
                      "%.0f cm" % (100 * paper["transition_overshoot_m"]) if "transition_overshoot_m" in paper else "-"))
+    if "localization" in metrics:
+        e = metrics["distance_from_estimate"]
+        rows.insert(2, ("time under 5 / 10 cm from the estimate (what the paper plotted)",
+                        "%.1f %% / %.1f %%" % (100 * e["under_5cm"], 100 * e["under_10cm"]), "-"))
     lines = ["## %s" % title, "",
              "Mission time %.0f s (simulation, distances from ground truth)." % metrics["mission_time_s"], "",
              "| indicator | this run | paper (real flight) |", "|---|---|---|"]
     lines += ["| %s | %s | %s |" % r for r in rows]
     lines += ["", "![indicators](indicators.png)", "", "![trajectory](trajectory.png)", ""]
+    if "localization" in metrics:
+        lines += [localization_report.markdown(metrics["localization"])]
     return "\n".join(lines)
 
 
@@ -281,7 +311,7 @@ def main():
     metrics = compute_metrics(args.run_dir, args.scenario)
     title = args.title or metrics["scenario"]
     with open(os.path.join(args.run_dir, "metrics.json"), "w") as f:
-        json.dump(metrics, f, indent=2)
+        json.dump(public(metrics), f, indent=2)
     plot(args.run_dir, metrics, title)
     with open(os.path.join(args.run_dir, "summary.md"), "w") as f:
         f.write(summary_markdown(metrics, title))

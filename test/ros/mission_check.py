@@ -52,7 +52,7 @@ class MissionCheck(unittest.TestCase):
         time.sleep(1.0)  # the last samples reach the recorder
         metrics = flight_report.compute_metrics(self.output_dir)
         with open(os.path.join(self.output_dir, "metrics.json"), "w") as f:
-            json.dump(metrics, f, indent=2)
+            json.dump(flight_report.public(metrics), f, indent=2)
         title = "%s (rostest)" % metrics["scenario"]
         flight_report.plot(self.output_dir, metrics, title)
         with open(os.path.join(self.output_dir, "summary.md"), "w") as f:
@@ -81,6 +81,21 @@ class MissionCheck(unittest.TestCase):
             self.assertGreater(metrics["transitions"]["count"], 0, "no plane transition was flown")
             self.assertLessEqual(metrics["transitions"]["max_overshoot_m"],
                                  rospy.get_param("~max_transition_overshoot_m"))
+        if rospy.has_param("~max_estimator_position_rms_m"):
+            self.assertIn("localization", metrics, "no VO trajectory was recorded")
+            loc = metrics["localization"]
+            rospy.loginfo("%s: VO ATE %.1f cm, end drift %s %%, estimator %.1f cm / %.3f m/s RMS",
+                          metrics["scenario"], 100 * loc["vo"]["ate_rmse_m"],
+                          loc["vo"]["end_drift_percent"], 100 * loc["estimate"]["position_rms_m"],
+                          loc["estimate"]["velocity_rms_mps"])
+            self.assertLessEqual(loc["estimate"]["position_rms_m"],
+                                 rospy.get_param("~max_estimator_position_rms_m"),
+                                 "the estimator's position error is too large")
+            self.assertLessEqual(loc["estimate"]["velocity_rms_mps"],
+                                 rospy.get_param("~max_estimator_velocity_rms_mps"),
+                                 "the estimator's velocity error is too large")
+            self.assertLessEqual(loc["vo"]["ate_rmse_m"], rospy.get_param("~max_vo_ate_rmse_m"),
+                                 "the visual odometry drifted too far")
         if rospy.has_param("~min_fence_activations"):
             self.assertGreaterEqual(metrics["fence_activations"],
                                     rospy.get_param("~min_fence_activations"))
