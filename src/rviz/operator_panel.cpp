@@ -1,6 +1,7 @@
 #include "surface_teleop/rviz/operator_panel.h"
 
 #include <std_srvs/Trigger.h>
+#include <surface_teleop/EstimatorStatus.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 #include <pluginlib/class_list_macros.hpp>
 
@@ -100,11 +101,14 @@ OperatorPanel::OperatorPanel(QWidget* parent)
   status_age_label_ = new QLabel("-");
   teleop_link_label_ = new QLabel("-");
   odometry_label_ = new QLabel("-");
+  localization_label_ = new QLabel("-");
+  localization_label_->setWordWrap(true);
   rejected_label_ = new QLabel("-");
   disturbance_label_ = new QLabel("-");
   link_form->addRow("Controller status:", status_age_label_);
   link_form->addRow("Operator link:", teleop_link_label_);
   link_form->addRow("Odometry:", odometry_label_);
+  link_form->addRow("Localization:", localization_label_);
   link_form->addRow("Rejected commands:", rejected_label_);
   link_form->addRow("Disturbance:", disturbance_label_);
   layout->addWidget(link_group);
@@ -211,6 +215,21 @@ void OperatorPanel::onStatus(const ControllerStatus::ConstPtr& msg)
   teleop_link_label_->setText(msg->teleop_link_ok ? coloured("OK", "green")
                                                   : coloured("LOST", "red"));
   odometry_label_->setText(msg->odometry_ok ? coloured("OK", "green") : coloured("LOST", "red"));
+  // The estimator's health: DEGRADED has suspended tele-operation, LOST is landing the MAV.
+  const QString reason = QString::fromStdString(msg->localization_reason);
+  switch (msg->localization_health)
+  {
+    case EstimatorStatus::HEALTH_OK:
+      localization_label_->setText(coloured("OK", "green"));
+      break;
+    case EstimatorStatus::HEALTH_DEGRADED:
+      localization_label_->setText(coloured("DEGRADED: holding", "orange") +
+                                   (reason.isEmpty() ? "" : " (" + reason.toHtmlEscaped() + ")"));
+      break;
+    default:
+      localization_label_->setText(coloured("LOST: landing", "red") +
+                                   (reason.isEmpty() ? "" : " (" + reason.toHtmlEscaped() + ")"));
+  }
   rejected_label_->setText(QString::number(msg->commands_rejected));
   const auto& w = msg->disturbance;
   disturbance_label_->setText(QString("(%1, %2, %3) m/s², |w| %4")

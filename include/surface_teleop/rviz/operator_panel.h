@@ -82,6 +82,7 @@ private:
   QLabel* status_age_label_ = nullptr;
   QLabel* teleop_link_label_ = nullptr;
   QLabel* odometry_label_ = nullptr;
+  QLabel* localization_label_ = nullptr;
   QLabel* rejected_label_ = nullptr;
   QLabel* disturbance_label_ = nullptr;
   QLabel* answer_label_ = nullptr;
