@@ -35,6 +35,7 @@ yaw:                         # orientation modes, eqs. (17)-(19)
   kp_yaw: 1.5                # 1/s
   max_yaw_rate_radps: 1.0
   feedforward_operator_rate: true
+  feedforward_automatic_rate: true  # adds the automatic reference's own rate (v_theta / r)
 
 guard:                       # operator link: never trusted
   timeout_s: 0.5
@@ -55,6 +56,7 @@ anticipation:                # tunnel plane transitions (extension; 0 m: the pap
 mission:
   approach_speed_mps: 0.3
   approach_deceleration_mps2: 0.3
+  approach_lookahead_s: 0.3  # the profile's acceleration fed forward this far ahead
   capture_distance_m: 0.05
   zero_input_hold_delay_s: 0.5
   hold_capture_speed_mps: 0.1

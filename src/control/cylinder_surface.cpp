@@ -68,6 +68,13 @@ bool CylinderSurface::automaticYaw(const Eigen::Vector3d& /*xi*/, const Projecti
   return true;
 }
 
+double CylinderSurface::automaticYawRate(const Projection& projection,
+                                         const Eigen::Vector3d& v) const
+{
+  // Facing the axis, the heading turns with the angular position: d(theta)/dt = v_theta / r.
+  return v.dot(projection.frame.e2) / radius_m_;
+}
+
 Eigen::Vector3d CylinderSurface::curvatureAcceleration(const Projection& projection,
                                                        const Eigen::Vector3d& v) const
 {

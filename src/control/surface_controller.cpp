@@ -64,6 +64,8 @@ std::string validate(const MissionConfig& c)
   else if (!(c.approach_deceleration_mps2 > 0.0) || !(c.approach_deceleration_mps2 <= 5.0))
     out << "approach_deceleration_mps2 must be in (0, 5] (got " << c.approach_deceleration_mps2
         << ")";
+  else if (!(c.approach_lookahead_s >= 0.0) || !(c.approach_lookahead_s <= 2.0))
+    out << "approach_lookahead_s must be in [0, 2] (got " << c.approach_lookahead_s << ")";
   else if (!(c.capture_distance_m > 0.0) || !std::isfinite(c.capture_distance_m))
     out << "capture_distance_m must be positive (got " << c.capture_distance_m << ")";
   else if (!(c.zero_input_hold_delay_s >= 0.0) || !std::isfinite(c.zero_input_hold_delay_s))
@@ -206,6 +208,7 @@ bool SurfaceController::requestEngage(std::string* reason)
   if (state_ == MissionState::kHold && !hold_on_surface_)
   {
     approach_reference_ = hold_point_;  // the reference starts where it is: no jump
+    approach_speed_ = 0.0;
     approach_target_ = surface_->project(last_state_.position, subplane_).xi_des;
     transition(MissionState::kApproach, "engage: flying onto the " + toString(surface_->type()));
   }
@@ -290,6 +293,7 @@ void SurfaceController::onLocalizationHealth(LocalizationHealth health, const st
   {
     suspended_approach_ = false;
     approach_reference_ = hold_point_;
+    approach_speed_ = 0.0;
     transition(MissionState::kApproach, why + "; approach resumed");
   }
 }
@@ -387,21 +391,37 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
       break;
     case MissionState::kApproach:
     {
-      // Trapezoidal speed profile: cruise, then brake so as to stop on the target.
+      // Trapezoidal speed profile: accelerate, cruise, then brake so as to stop on the
+      // target. The profile's acceleration is fed forward, taken approach_lookahead_s ahead:
+      // without it the MAV, which answers an attitude command a few tenths of a second late,
+      // lags the braking reference and overshoots the surface towards the structure.
       const Eigen::Vector3d to_target = approach_target_ - approach_reference_;
       const double remaining = to_target.norm();
+      const double a_max = config_.mission.approach_deceleration_mps2;
       const double speed =
-          std::min(config_.mission.approach_speed_mps,
-                   std::sqrt(2.0 * config_.mission.approach_deceleration_mps2 * remaining));
-      if (remaining > speed * dt && remaining > 1e-6)
+          std::min({config_.mission.approach_speed_mps, approach_speed_ + a_max * dt,
+                    std::sqrt(2.0 * a_max * remaining)});
+      if (remaining > speed * dt && remaining > 1e-6 && dt > 0.0)
       {
         const Eigen::Vector3d direction = to_target / remaining;
         approach_reference_ += speed * dt * direction;
         out.v_des = speed * direction;
+        const double lookahead = config_.mission.approach_lookahead_s;
+        double a_ref = (speed - approach_speed_) / dt;
+        if (lookahead > 0.0)
+        {
+          const double ahead = std::max(remaining - speed * lookahead, 0.0);
+          const double speed_ahead =
+              std::min(config_.mission.approach_speed_mps, std::sqrt(2.0 * a_max * ahead));
+          a_ref = std::min(a_ref, std::max((speed_ahead - speed) / lookahead, -a_max));
+        }
+        a_ff = a_ref * direction;
+        approach_speed_ = speed;
       }
-      else
+      else if (remaining <= speed * dt || remaining <= 1e-6)
       {
         approach_reference_ = approach_target_;
+        approach_speed_ = 0.0;
       }
       out.xi_des = approach_reference_;
       if (approach_reference_ == approach_target_ &&
@@ -434,8 +454,11 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
   double automatic_yaw = 0.0;
   const bool has_automatic =
       surface_ && surface_->automaticYaw(state.position, projection, &automatic_yaw);
-  out.yaw_rate_cmd_radps = yaw_.update(static_cast<OrientationMode>(command.orientation_mode),
-                                       omega, state.yaw_rad, has_automatic, automatic_yaw, dt);
+  const double automatic_rate =
+      has_automatic ? surface_->automaticYawRate(projection, state.velocity) : 0.0;
+  out.yaw_rate_cmd_radps =
+      yaw_.update(static_cast<OrientationMode>(command.orientation_mode), omega, state.yaw_rad,
+                  has_automatic, automatic_yaw, dt, automatic_rate);
   out.yaw_des_rad = yaw_.reference();
   out.attitude = toAttitudeThrust(out.u, state.yaw_rad, config_.feedback);
   commanded_acceleration_ = accelerationOf(out.attitude, state.yaw_rad, config_.feedback);

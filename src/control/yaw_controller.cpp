@@ -39,7 +39,8 @@ void YawController::reset(double current_yaw_rad)
 }
 
 double YawController::update(OrientationMode mode, double omega_des_radps, double current_yaw_rad,
-                             bool has_automatic_yaw, double automatic_yaw_rad, double dt_s)
+                             bool has_automatic_yaw, double automatic_yaw_rad, double dt_s,
+                             double automatic_yaw_rate_radps)
 {
   if (!initialised_)
     reset(current_yaw_rad);
@@ -59,6 +60,8 @@ double YawController::update(OrientationMode mode, double omega_des_radps, doubl
   double rate = config_.kp_yaw * wrapAngle(reference_rad_ - current_yaw_rad);
   if (config_.feedforward_operator_rate)
     rate += omega_des_radps;
+  if (automatic && config_.feedforward_automatic_rate)
+    rate += automatic_yaw_rate_radps;
   return std::clamp(rate, -config_.max_yaw_rate_radps, config_.max_yaw_rate_radps);
 }
 

@@ -102,12 +102,14 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("yaw/kp_yaw", &c.yaw.kp_yaw);
   p.read("yaw/max_yaw_rate_radps", &c.yaw.max_yaw_rate_radps);
   p.read("yaw/feedforward_operator_rate", &c.yaw.feedforward_operator_rate);
+  p.read("yaw/feedforward_automatic_rate", &c.yaw.feedforward_automatic_rate);
   p.read("guard/timeout_s", &c.guard.timeout_s);
   p.read("guard/reject_speed_mps", &c.guard.reject_speed_mps);
   p.read("guard/reject_yaw_rate_radps", &c.guard.reject_yaw_rate_radps);
   p.read("guard/max_delay_s", &c.guard.max_delay_s);
   p.read("mission/approach_speed_mps", &c.mission.approach_speed_mps);
   p.read("mission/approach_deceleration_mps2", &c.mission.approach_deceleration_mps2);
+  p.read("mission/approach_lookahead_s", &c.mission.approach_lookahead_s);
   p.read("mission/capture_distance_m", &c.mission.capture_distance_m);
   p.read("mission/zero_input_hold_delay_s", &c.mission.zero_input_hold_delay_s);
   p.read("mission/hold_capture_speed_mps", &c.mission.hold_capture_speed_mps);

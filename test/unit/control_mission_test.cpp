@@ -32,7 +32,9 @@ struct DoubleIntegrator
   StateFeedbackConfig fb;
   Vector3d disturbance = Vector3d::Zero();  // e.g. wind or an imbalance (m/s^2)
   double attitude_lag_s = 0.0;              // first-order response of the acceleration
+  double yaw_rate_lag_s = 0.0;              // first-order response of the yaw rate
   Vector3d applied = Vector3d::Zero();
+  double yaw_rate = 0.0;
   void step(const ControlOutput& out, double dt)
   {
     if (out.send_setpoint)
@@ -47,7 +49,9 @@ struct DoubleIntegrator
       applied += (attitude_lag_s > 0.0 ? dt / attitude_lag_s : 1.0) * (a - applied);
       s.position += dt * s.velocity + 0.5 * dt * dt * applied;
       s.velocity += dt * applied;
-      s.yaw_rad += dt * out.yaw_rate_cmd_radps;
+      yaw_rate +=
+          (yaw_rate_lag_s > 0.0 ? dt / yaw_rate_lag_s : 1.0) * (out.yaw_rate_cmd_radps - yaw_rate);
+      s.yaw_rad += dt * yaw_rate;
     }
     s.stamp_s += dt;
   }
@@ -479,4 +483,65 @@ TEST_F(MissionTest, GivenLocalizationDegradedDuringApproachThenApproachResumesWh
   EXPECT_EQ(controller.state(), MissionState::kHold);
   EXPECT_LT(controller.surface()->distance(mav.s.position),
             controller.config().mission.capture_distance_m);
+}
+
+TEST_F(MissionTest, GivenLaggedVehicleWhenApproachingThenAtMost2cmPastTheSurface)
+{
+  // Approaching is when the MAV is closest to hitting a structure it has not been checked
+  // against yet: it must not overshoot towards it.
+  mav.attitude_lag_s = 0.25;
+  std::string reason;
+  controller.takeoffStarted(mav.s.stamp_s);
+  tick();
+  mav.s.position.z() = 1.2;
+  controller.onFlightStatus(FlightStatus::kInAirStandby, mav.s.stamp_s);
+  tick();
+  ASSERT_TRUE(controller.requestEngage(&reason)) << reason;
+  double closest_radius = 1e9;
+  for (int k = 0; k < 3000; ++k)
+  {
+    tick();
+    closest_radius = std::min(closest_radius, std::hypot(mav.s.position.x(), mav.s.position.y()));
+  }
+  EXPECT_EQ(controller.state(), MissionState::kHold);
+  EXPECT_TRUE(tick().on_surface);
+  EXPECT_GE(closest_radius, 4.5 - 0.02) << "overshoot towards the pillar";
+}
+
+TEST_F(MissionTest, GivenSmallCylinderAtFullSpeedThenAutomaticHeadingLagsUnder3Deg)
+{
+  SurfaceSpec small = cylinder();
+  small.radius_m = 1.5;
+  std::string reason;
+  ASSERT_TRUE(controller.setSurface(small, &reason)) << reason;
+  mav.s.position = Vector3d(3.0, 0.0, 0.0);
+  mav.attitude_lag_s = 0.2;
+  mav.yaw_rate_lag_s = 0.1;  // the M100's yaw-rate response (config/m100_sim.yaml)
+  controller.takeoffStarted(mav.s.stamp_s);
+  tick();
+  mav.s.position.z() = 1.2;
+  controller.onFlightStatus(FlightStatus::kInAirStandby, mav.s.stamp_s);
+  tick();
+  ASSERT_TRUE(controller.requestEngage(&reason)) << reason;
+  for (int k = 0; k < 3000 && controller.state() != MissionState::kHold; ++k)
+    tick();
+  for (int k = 0; k < 200; ++k)
+    tick();
+  ASSERT_EQ(controller.state(), MissionState::kHold);
+
+  OperatorCommand c;
+  c.enable = true;
+  c.v2_mps = 0.5;  // full speed around: the heading turns at v / r = 0.33 rad/s
+  c.orientation_mode = static_cast<std::uint8_t>(OrientationMode::kAutomatic);
+  double worst_deg = 0.0;
+  for (int k = 0; k < 3000; ++k)
+  {
+    tick(&c);
+    if (k < 1000)
+      continue;  // the first turn towards the axis, from the take-off heading
+    const double towards_axis = std::atan2(-mav.s.position.y(), -mav.s.position.x());
+    worst_deg = std::max(worst_deg, std::abs(wrapAngle(towards_axis - mav.s.yaw_rad)) * 180 / M_PI);
+  }
+  EXPECT_EQ(controller.state(), MissionState::kTeleop);
+  EXPECT_LT(worst_deg, 3.0);
 }

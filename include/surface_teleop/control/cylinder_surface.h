@@ -25,6 +25,7 @@ public:
                     double* yaw_rad) const override;
   std::vector<EdgeSegment> outline() const override;
   // -(v . e_theta)^2 / r e_r: going round at speed v_theta needs v_theta^2 / r towards the axis.
+  double automaticYawRate(const Projection& projection, const Eigen::Vector3d& v) const override;
   Eigen::Vector3d curvatureAcceleration(const Projection& projection,
                                         const Eigen::Vector3d& v) const override;
 

@@ -82,6 +82,15 @@ public:
   virtual bool automaticYaw(const Eigen::Vector3d& xi, const Projection& projection,
                             double* yaw_rad) const = 0;
 
+  // Rate of change of automaticYaw() for a MAV moving at velocity v (rad/s): zero where the
+  // automatic heading is fixed (planes).
+  virtual double automaticYawRate(const Projection& projection, const Eigen::Vector3d& v) const
+  {
+    (void)projection;
+    (void)v;
+    return 0.0;
+  }
+
   // Acceleration that keeps a MAV moving at velocity v on the surface (the centripetal
   // acceleration of a curved surface, zero on a plane). Used as a feedforward of eq. (16).
   virtual Eigen::Vector3d curvatureAcceleration(const Projection& projection,

@@ -59,11 +59,14 @@ std::string toString(LocalizationHealth health);
 struct MissionConfig
 {
   double approach_speed_mps = 0.3;          // speed of the reference onto the surface
-  double approach_deceleration_mps2 = 0.3;  // it slows down to arrive without overshoot
-  double capture_distance_m = 0.05;         // approach ends when this close to the surface,
-  double zero_input_hold_delay_s = 0.5;     // zero operator input for this long -> hold,
-  double hold_capture_speed_mps = 0.1;      // once the MAV has slowed below this speed
-  double takeoff_timeout_s = 30.0;          // autopilot take-off must end within this
+  double approach_deceleration_mps2 = 0.3;  // it speeds up and slows down at this rate
+  // The profile's acceleration is fed forward this far ahead (about the vehicle's attitude
+  // response plus the loop's latency), so that it stops on the surface rather than past it.
+  double approach_lookahead_s = 0.3;
+  double capture_distance_m = 0.05;      // approach ends when this close to the surface,
+  double zero_input_hold_delay_s = 0.5;  // zero operator input for this long -> hold,
+  double hold_capture_speed_mps = 0.1;   // once the MAV has slowed below this speed
+  double takeoff_timeout_s = 30.0;       // autopilot take-off must end within this
 };
 
 std::string validate(const MissionConfig& config);
@@ -205,6 +208,7 @@ private:
   // Approach
   Eigen::Vector3d approach_reference_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach_target_ = Eigen::Vector3d::Zero();
+  double approach_speed_ = 0.0;  // of the reference, along the profile
 
   // Localization
   LocalizationHealth localization_ = LocalizationHealth::kOk;

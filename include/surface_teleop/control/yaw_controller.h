@@ -23,6 +23,10 @@ struct YawControllerConfig
   // Adds omega_des to eq. (19) so that a spin does not lag by omega / k_psi (an extension of
   // the paper's purely proportional law).
   bool feedforward_operator_rate = true;
+  // Adds the rate of the automatic reference itself (a MAV circling a cylinder turns at
+  // v_theta / r): without it the heading trails by that rate / k_psi, 12 deg at 0.5 m/s on a
+  // 1.5 m cylinder (an extension).
+  bool feedforward_automatic_rate = true;
 };
 
 std::string validate(const YawControllerConfig& config);
@@ -39,10 +43,11 @@ public:
   void reset(double current_yaw_rad);
 
   // One step of eqs. (18)-(19). `automatic_yaw_rad` is the surface's reference when
-  // `has_automatic_yaw`; without it the automatic mode falls back to absolute.
-  // Returns the yaw-rate command (rad/s).
+  // `has_automatic_yaw`, and `automatic_yaw_rate_radps` its rate of change; without it the
+  // automatic mode falls back to absolute. Returns the yaw-rate command (rad/s).
   double update(OrientationMode mode, double omega_des_radps, double current_yaw_rad,
-                bool has_automatic_yaw, double automatic_yaw_rad, double dt_s);
+                bool has_automatic_yaw, double automatic_yaw_rad, double dt_s,
+                double automatic_yaw_rate_radps = 0.0);
 
   // psi_ini + psi_des of the last update (rad, wrapped).
   double reference() const
