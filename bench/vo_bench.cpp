@@ -1,0 +1,349 @@
+// Accuracy and single-core speed of the stereo VO on sequences rendered by the simulator's
+// camera (config/scenes/warehouse.yaml, 640x480 at 20 Hz, the sensor effects of
+// config/m100_sim.yaml): the three missions' trajectories and three harder ones (fast yaw, a
+// low-texture view, a long loop). Every error is absolute, without alignment: the VO starts
+// at the true first pose, as it does in flight from the mission's initial pose. Targets
+// (issue): ATE RMSE <= 5 cm, end drift <= 0.5 % of the distance, rotation drift <= 0.5
+// deg/min; median <= 10 ms and p99 <= 20 ms per pair on one core.
+//   bench_vo [--out DIR] [--only NAME]
+// DIR receives <name>_gt.tum and <name>_est.tum (`evo_ape tum DIR/x_gt.tum DIR/x_est.tum`).
+// The missions' trajectories are read from test/data/trajectories/<name>.tum when present
+// (base_link in the mission's map frame), else analytic look-alikes are flown.
+#include "surface_teleop/odometry/stereo_odometry.h"
+#include "surface_teleop/odometry/trajectory.h"
+#include "surface_teleop/sim/stereo_renderer.h"
+
+#include <opencv2/core/utility.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+using namespace surface_teleop;
+
+namespace
+{
+constexpr double kFrameRateHz = 20.0;
+constexpr double kGravity = 9.81;
+
+// A pose of the flight plan: position in map and heading.
+struct Waypoint
+{
+  double x, y, z, yaw;
+};
+
+using PositionYaw = std::function<Waypoint(double)>;
+
+// Base_link with the roll and pitch a multirotor needs for the plan's horizontal acceleration
+// (the camera is rigidly mounted: the image tilts when the vehicle accelerates).
+Eigen::Isometry3d vehiclePose(const PositionYaw& plan, double t)
+{
+  const double h = 0.05;
+  const Waypoint a = plan(t - h), b = plan(t), c = plan(t + h);
+  const Eigen::Vector2d accel((a.x - 2 * b.x + c.x) / (h * h), (a.y - 2 * b.y + c.y) / (h * h));
+  const double cy = std::cos(b.yaw), sy = std::sin(b.yaw);
+  const double forward = cy * accel.x() + sy * accel.y();
+  const double left = -sy * accel.x() + cy * accel.y();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(b.x, b.y, b.z);
+  T.linear() = (Eigen::AngleAxisd(b.yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(std::atan(forward / kGravity), Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(-std::atan(left / kGravity), Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  return T;
+}
+
+// Straight segments between waypoints, each flown with a smooth (cosine) speed profile that
+// stops at the waypoint, at most v_mps and w_rad_s on average.
+struct WaypointPlan
+{
+  std::vector<Waypoint> points;
+  std::vector<double> times;  // arrival time at each waypoint
+
+  WaypointPlan(std::vector<Waypoint> waypoints, double v_mps, double w_rad_s)
+    : points(std::move(waypoints))
+  {
+    times.push_back(0.0);
+    for (size_t i = 1; i < points.size(); ++i)
+    {
+      const Waypoint& a = points[i - 1];
+      const Waypoint& b = points[i];
+      const double distance = std::sqrt((b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y) +
+                                        (b.z - a.z) * (b.z - a.z));
+      times.push_back(times.back() +
+                      std::max({distance / v_mps, std::abs(b.yaw - a.yaw) / w_rad_s, 1.0}));
+    }
+  }
+  double duration() const
+  {
+    return times.back();
+  }
+  Waypoint operator()(double t) const
+  {
+    if (t <= 0.0)
+      return points.front();
+    if (t >= times.back())
+      return points.back();
+    const size_t i = std::upper_bound(times.begin(), times.end(), t) - times.begin();
+    const double s = 0.5 - 0.5 * std::cos(M_PI * (t - times[i - 1]) / (times[i] - times[i - 1]));
+    const Waypoint& a = points[i - 1];
+    const Waypoint& b = points[i];
+    return {a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), a.z + s * (b.z - a.z),
+            a.yaw + s * (b.yaw - a.yaw)};
+  }
+};
+
+struct Sequence
+{
+  std::string name;
+  std::string scene_origin;
+  std::string description;
+  odometry::Trajectory ground_truth;  // at the frame stamps
+};
+
+odometry::Trajectory sample(const PositionYaw& plan, double duration_s)
+{
+  odometry::Trajectory trajectory;
+  for (int i = 0; i <= static_cast<int>(duration_s * kFrameRateHz); ++i)
+    trajectory.append(i / kFrameRateHz, vehiclePose(plan, i / kFrameRateHz));
+  return trajectory;
+}
+
+// The lead's mission trajectory when it exists, resampled at the frame rate.
+bool loadMission(const std::string& name, odometry::Trajectory* trajectory)
+{
+  const std::string path =
+      std::string(SURFACE_TELEOP_SOURCE_DIR) + "/test/data/trajectories/" + name + ".tum";
+  if (!std::ifstream(path))
+    return false;
+  const odometry::Trajectory file = odometry::Trajectory::loadTum(path);
+  if (file.size() < 2)
+    return false;
+  const double t0 = file.poses().front().stamp_s;
+  for (int i = 0;; ++i)
+  {
+    Eigen::Isometry3d T;
+    if (!file.interpolate(t0 + i / kFrameRateHz, &T))
+      break;
+    trajectory->append(i / kFrameRateHz, T);
+  }
+  return true;
+}
+
+std::vector<Sequence> sequences()
+{
+  std::vector<Sequence> out;
+  // cylinder: circling the pillar at 4.5 m from its axis, facing it, climbing from 1.5 m to
+  // 7.5 m and back down (0.45 m/s along the circle).
+  {
+    Sequence s{"cylinder", "cylinder", "pillar, r 4.5 m, z 1.5-7.5 m", {}};
+    if (!loadMission(s.name, &s.ground_truth))
+    {
+      const PositionYaw plan = [](double t)
+      {
+        const double angle = 0.1 * t;
+        const double z = 4.5 - 3.0 * std::cos(2.0 * M_PI * t / 60.0);
+        return Waypoint{4.5 * std::cos(angle), 4.5 * std::sin(angle), z, angle + M_PI};
+      };
+      s.ground_truth = sample(plan, 60.0);
+    }
+    else
+      s.description = "test/data/trajectories/cylinder.tum";
+    out.push_back(std::move(s));
+  }
+  // plane: lawnmower 4 m in front of the mezzanine facade (the virtual plane y = 0, facing +y).
+  {
+    Sequence s{"plane", "plane", "lawnmower, x -5..5 m, z 1.5/3.5/5.5 m", {}};
+    if (!loadMission(s.name, &s.ground_truth))
+    {
+      const double yaw = M_PI / 2;
+      const WaypointPlan plan({{-5, 0, 1.5, yaw},
+                               {5, 0, 1.5, yaw},
+                               {5, 0, 3.5, yaw},
+                               {-5, 0, 3.5, yaw},
+                               {-5, 0, 5.5, yaw},
+                               {5, 0, 5.5, yaw}},
+                              0.35, 0.3);
+      s.ground_truth = sample(plan, plan.duration());
+    }
+    else
+      s.description = "test/data/trajectories/plane.tum";
+    out.push_back(std::move(s));
+  }
+  // tunnel: along the wagon's right side, over its roof looking along the axis, back along
+  // its left side.
+  {
+    Sequence s{"tunnel", "tunnel", "wagon: side, roof, other side", {}};
+    if (!loadMission(s.name, &s.ground_truth))
+    {
+      const double up = M_PI / 2;
+      const WaypointPlan plan({{-6, -4.0, 0.8, up},
+                               {6, -4.0, 0.8, up},
+                               {6, -3.2, 2.3, up},
+                               {6, 0.0, 3.5, 0.0},
+                               {-6, 0.0, 3.5, 0.0},
+                               {-6, 3.2, 2.3, -up},
+                               {6, 3.2, 2.3, -up}},
+                              0.35, 0.3);
+      s.ground_truth = sample(plan, plan.duration());
+    }
+    else
+      s.description = "test/data/trajectories/tunnel.tum";
+    out.push_back(std::move(s));
+  }
+  // fast_yaw: spins at 0.9 rad/s (two turns) while drifting 2 m sideways near the pillar.
+  {
+    Sequence s{"fast_yaw", "cylinder", "two turns at 0.9 rad/s, 2 m sideways", {}};
+    const PositionYaw plan = [](double t) {
+      return Waypoint{4.5, -1.0 + 0.1 * t, 2.0 + 0.05 * t, M_PI + 0.9 * t};
+    };
+    s.ground_truth = sample(plan, 4.0 * M_PI / 0.9);
+    out.push_back(std::move(s));
+  }
+  // low_texture: above the mezzanine deck, facing the freshly painted (textureless) stretch
+  // of the back wall from 3 m, sliding along it.
+  {
+    Sequence s{"low_texture", "plane", "3 m from the painted wall, 4 m sideways", {}};
+    const WaypointPlan plan(
+        {{2.0, 11.0, 6.0, M_PI / 2}, {6.0, 11.0, 6.0, M_PI / 2}, {2.0, 11.0, 6.5, M_PI / 2}}, 0.3,
+        0.3);
+    s.ground_truth = sample(plan, plan.duration());
+    out.push_back(std::move(s));
+  }
+  // long_loop: a 70 s loop of the hall around the pillar (radius 8 m) looking where it flies,
+  // height waving between 1.5 and 3.5 m, back to the start.
+  {
+    Sequence s{"long_loop", "cylinder", "70 s loop r 8 m, flying forward", {}};
+    const double period = 70.0;
+    const PositionYaw plan = [period](double t)
+    {
+      const double angle = 2.0 * M_PI * t / period;
+      return Waypoint{8.0 * std::cos(angle), 8.0 * std::sin(angle),
+                      2.5 - std::cos(4.0 * M_PI * t / period), angle + M_PI / 2};
+    };
+    s.ground_truth = sample(plan, period);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+double threadCpuMs()
+{
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
+}
+
+double percentile(std::vector<double> v, double p)
+{
+  if (v.empty())
+    return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * v.size()))];
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  std::string out_dir, only;
+  for (int i = 1; i < argc; ++i)
+  {
+    if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
+      out_dir = argv[++i];
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
+      only = argv[++i];
+  }
+  cv::setNumThreads(1);  // the budget is for one core
+
+  const std::string scene_file =
+      std::string(SURFACE_TELEOP_SOURCE_DIR) + "/config/scenes/warehouse.yaml";
+  sim::StereoRenderer::Config camera_config;  // config/m100_sim.yaml's camera block
+  camera_config.noise_stddev_gray = 1.5;
+  camera_config.gain_jitter = 0.02;
+  camera_config.right_gain_ratio = 0.97;
+  camera_config.optical_blur_sigma_px = 0.5;
+  const sim::StereoRig rig;
+
+  std::printf("bench_vo: %s, 640x480 at %.0f Hz, one thread; errors without alignment\n",
+              scene_file.c_str(), kFrameRateHz);
+  std::printf("%-12s %6s %8s %8s %8s %7s %9s %5s %5s %7s %7s %7s\n", "sequence", "frames", "dist_m",
+              "ate_cm", "max_cm", "end_%", "rot_d/min", "lost", "kf", "med_ms", "p99_ms",
+              "wall_ms");
+  std::vector<double> all_cpu_ms;
+  std::vector<Sequence> all = sequences();
+  for (Sequence& seq : all)
+  {
+    if (!only.empty() && seq.name != only)
+      continue;
+    auto scene = std::make_shared<const sim::Scene>(sim::loadScene(scene_file, seq.scene_origin));
+    sim::StereoRenderer renderer(scene, camera_config);
+    vision::StereoCameraConfig camera;
+    camera.fx_px = renderer.intrinsics().fx_px;
+    camera.fy_px = renderer.intrinsics().fy_px;
+    camera.cx_px = renderer.intrinsics().cx_px;
+    camera.cy_px = renderer.intrinsics().cy_px;
+    camera.baseline_m = camera_config.baseline_m;
+    odometry::StereoOdometry vo(camera, rig.leftInBase());
+
+    odometry::Trajectory estimate;
+    std::vector<double> cpu_ms, wall_ms;
+    int lost = 0;
+    std::uint32_t keyframes = 0;
+    std::string first_reason;
+    for (const odometry::StampedPose& truth : seq.ground_truth.poses())
+    {
+      // As in flight: the first frame, and the first after a LOST one, are anchored on the
+      // estimator's pose (here the ground truth).
+      if (vo.needsAnchor())
+        vo.reset(truth.T_M_B);
+      const sim::StereoRenderer::Frame frame = renderer.render(truth.T_M_B * rig.leftInBase());
+      const double cpu0 = threadCpuMs();
+      const odometry::StereoOdometry::Result result =
+          vo.process(truth.stamp_s, frame.left, frame.right);
+      cpu_ms.push_back(threadCpuMs() - cpu0);
+      wall_ms.push_back(result.processing_time_ms);
+      if (result.state == odometry::StereoOdometry::State::kOk)
+      {
+        estimate.append(truth.stamp_s, result.T_M_B);
+        keyframes = result.keyframe_id;
+      }
+      else
+      {
+        ++lost;
+        if (first_reason.empty())
+          first_reason = result.reason;
+      }
+    }
+    all_cpu_ms.insert(all_cpu_ms.end(), cpu_ms.begin(), cpu_ms.end());
+    const odometry::TrajectoryErrors e = odometry::compare(seq.ground_truth, estimate);
+    std::printf("%-12s %6zu %8.1f %8.2f %8.2f %7.2f %9.2f %5d %5u %7.2f %7.2f %7.2f\n",
+                seq.name.c_str(), seq.ground_truth.size(), e.distance_m, 100.0 * e.ate_rmse_m,
+                100.0 * e.max_error_m, e.end_drift_percent, e.rotation_drift_deg_per_min, lost,
+                keyframes, percentile(cpu_ms, 0.5), percentile(cpu_ms, 0.99),
+                percentile(wall_ms, 0.5));
+    if (!first_reason.empty())
+      std::printf("%-12s first LOST: %s\n", "", first_reason.c_str());
+    std::fflush(stdout);
+    if (!out_dir.empty())
+    {
+      seq.ground_truth.saveTum(out_dir + "/" + seq.name + "_gt.tum");
+      estimate.saveTum(out_dir + "/" + seq.name + "_est.tum");
+    }
+  }
+  std::printf(
+      "all: per pair %.2f ms median, %.2f ms p99 of CPU time on one core "
+      "(targets 10 / 20 ms)\n",
+      percentile(all_cpu_ms, 0.5), percentile(all_cpu_ms, 0.99));
+  for (const Sequence& seq : all)
+    if (only.empty() || seq.name == only)
+      std::printf("  %-12s %s\n", seq.name.c_str(), seq.description.c_str());
+  return 0;
+}

@@ -1,0 +1,220 @@
+// Stereo visual odometry in the spirit of eVO (Sanfourche, Vittori, Le Besnerais, "eVO: a
+// realtime embedded stereo odometry for MAV applications", IROS 2013), the on-board
+// localization of the paper's Section III.
+//
+// eVO's split, kept here: the *localization* thread's work (track corners in the left image
+// with KLT, pose from 2D-3D matches by P3P + RANSAC, then a reprojection-error refinement) runs
+// on every frame; the *mapping* work (stereo matching of new corners at a keyframe and their
+// triangulation into landmarks of the local map) runs only when a new keyframe is needed.
+// Landmarks live in the map frame and stay in the local map as long as they are tracked, so
+// that a point seen for many keyframes keeps anchoring the pose: drift only accrues through
+// the landmarks created at each keyframe, from the pose of that keyframe.
+//
+// One StereoOdometry is used by one thread at a time (it owns its image pyramids and map).
+#pragma once
+
+#include "surface_teleop/vision/stereo_camera.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace surface_teleop
+{
+namespace odometry
+{
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+// Defaults fly the paper's missions with the on-board rig (640x480, 100 deg, 27 cm, 20 Hz).
+struct StereoOdometryConfig
+{
+  // --- corner detection (eVO: Harris/FAST corners spread over a grid of cells) ---
+  int grid_cols = 8;  // the image is cut into grid_cols x grid_rows cells
+  int grid_rows = 6;
+  int max_features_per_cell = 8;          // landmarks wanted per cell after a keyframe
+  int fast_threshold_gray = 6;            // FAST intensity threshold (noise is ~1.5 gray levels)
+  double min_feature_distance_px = 10.0;  // a new corner keeps this far from tracked ones
+  int border_px = 12;                     // corners this close to the image edge are ignored
+
+  // --- KLT tracking in the left image, frame to frame ---
+  int klt_window_px = 21;
+  int klt_pyramid_levels = 3;
+  int klt_iterations = 20;
+  // Forward-backward check: a track is kept when tracking it back lands within this.
+  double max_forward_backward_error_px = 0.7;
+
+  // --- stereo matching at keyframes: ZNCC row search, then LK sub-pixel refinement ---
+  int stereo_patch_px = 9;        // side of the ZNCC patch (odd)
+  double min_stereo_score = 0.8;  // ZNCC of an accepted match
+  // The best match's patch distance (1 - ZNCC) must be below this share of the second best
+  // peak's: rejects the ambiguous matches of repetitive texture.
+  double stereo_uniqueness_ratio = 0.7;
+  double max_stereo_row_error_px = 1.0;  // |v_right - v_left| after refinement
+  double min_disparity_px = 2.0;         // farther points (about 36 m) are not triangulated
+  double max_disparity_px = 110.0;       // nearer than ~0.66 m: outside the rig's overlap
+
+  // --- pose: P3P + RANSAC, then Gauss-Newton on the reprojection error ---
+  double ransac_threshold_px = 2.0;
+  int ransac_iterations = 100;
+  double ransac_confidence = 0.999;
+  int min_inliers = 25;             // fewer: LOST
+  double huber_threshold_px = 1.0;  // robust weight of the refinement
+  int refinement_iterations = 10;
+  double max_inlier_error_px = 2.0;  // after refinement; larger landmarks are dropped
+
+  // --- keyframe selection ---
+  // A new keyframe when the inliers fall below this share of the landmarks the last
+  // keyframe started with, or below min_keyframe_inliers, or the camera moved this much.
+  double keyframe_inlier_ratio = 0.6;
+  int min_keyframe_inliers = 120;
+  double keyframe_max_translation_m = 1.0;
+  double keyframe_max_rotation_rad = 0.35;
+
+  // --- plausibility of the input and of the result ---
+  int min_features = 40;         // corners (or tracks) needed to estimate a pose
+  double min_mean_gray = 8.0;    // darker image: LOST (lens covered, black frame)
+  double max_mean_gray = 247.0;  // brighter: LOST (saturated)
+  double max_speed_mps = 8.0;    // faster than the M100 can fly: LOST
+  double max_angular_speed_rad_s = 5.0;
+  double max_frame_gap_s = 0.5;  // larger gap between frames: LOST (frames dropped)
+
+  // --- covariance ---
+  // Reprojection noise floor: the residual's scale never goes below it.
+  double min_pixel_sigma_px = 0.3;
+  // Uncertainty added per keyframe for what the fit cannot see (landmark depth errors,
+  // tracking bias): relative to the distance since the last keyframe, and per radian.
+  double keyframe_translation_noise_ratio = 0.01;
+  double keyframe_rotation_noise_ratio = 0.01;
+};
+
+class StereoOdometry
+{
+public:
+  using Config = StereoOdometryConfig;
+
+  enum class State
+  {
+    kOk,              // pose estimated for this frame
+    kLost,            // no pose: reason says why; call reset() to restart
+    kReinitializing,  // the frame could be tracked, but no anchor pose was given yet
+  };
+
+  struct Result
+  {
+    State state = State::kLost;
+    std::string reason;                                       // empty when kOk
+    Eigen::Isometry3d T_M_B = Eigen::Isometry3d::Identity();  // valid when kOk only
+    // Of (x, y, z, rot_x, rot_y, rot_z) of base_link in map: position in map, rotation as a
+    // small rotation of map (left perturbation R' = Exp(dtheta) R), REP-103 order.
+    Matrix6d covariance = Matrix6d::Identity();
+    int features_tracked = 0;
+    int inliers = 0;
+    std::uint32_t keyframe_id = 0;
+    bool new_keyframe = false;
+    double processing_time_ms = 0.0;
+  };
+
+  // Throws std::invalid_argument when validate(config) or vision::validate(camera) fails.
+  // T_B_C: the left optical frame in base_link.
+  StereoOdometry(const vision::StereoCameraConfig& camera, const Eigen::Isometry3d& T_B_C,
+                 const Config& config = Config());
+
+  // The pair must be rectified, CV_8UC1, of the camera's size; stamps strictly increase.
+  Result process(double stamp_s, const cv::Mat& left, const cv::Mat& right);
+
+  // The next processed frame is a new keyframe with base_link at T_M_B (covariance
+  // `covariance`); the local map and motion model are cleared.
+  void reset(const Eigen::Isometry3d& T_M_B, const Matrix6d& covariance = Matrix6d::Zero());
+
+  // True until reset() is called after construction or a LOST frame.
+  bool needsAnchor() const
+  {
+    return !anchored_;
+  }
+
+  const Config& config() const
+  {
+    return config_;
+  }
+
+  // The landmarks' pixels in the last processed frame and whether the pose explained them
+  // (the node's debug image).
+  struct Track
+  {
+    cv::Point2f pixel;
+    bool inlier;
+  };
+  const std::vector<Track>& lastTracks() const
+  {
+    return last_tracks_;
+  }
+
+private:
+  struct Landmark
+  {
+    Eigen::Vector3d p_M;  // position in map
+    cv::Point2f pixel;    // in the last processed left image
+    bool inlier;
+  };
+
+  Result processFrame(double stamp_s, const cv::Mat& left, const cv::Mat& right);
+  Result fail(Result result, const std::string& reason);
+  std::string checkInput(const cv::Mat& left, const cv::Mat& right, double* mean_left,
+                         double* mean_right) const;
+  void buildPyramid(const cv::Mat& image, std::vector<cv::Mat>* pyramid) const;
+  // KLT of the landmarks from the last left image into `pyramid`; lost tracks leave the map.
+  void track(const Eigen::Isometry3d& T_M_C_predicted, const std::vector<cv::Mat>& pyramid);
+  // Pose of the left camera from the tracked landmarks: false with reason when not enough.
+  bool estimatePose(const Eigen::Isometry3d& T_M_C_predicted, Eigen::Isometry3d* T_M_C,
+                    Matrix6d* covariance_fit, int* inliers, std::string* reason);
+  // Detects corners in the cells that lack landmarks, matches them in the right image and
+  // adds their triangulated points to the local map, seen from T_M_C; last_pyramid_ must be
+  // the left image's. Returns how many were added.
+  int addLandmarks(const cv::Mat& left, const cv::Mat& right, const Eigen::Isometry3d& T_M_C);
+  // ZNCC search of a left corner along its row of the right image: integer-plus-parabola
+  // disparity, false when no unambiguous match.
+  bool rowSearch(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& corner,
+                 float* disparity) const;
+  // New corners of the left image in the grid cells the landmarks leave free.
+  std::vector<cv::Point2f> detectCorners(const cv::Mat& left) const;
+  bool needsKeyframe(const Eigen::Isometry3d& T_M_C, int inliers) const;
+
+  vision::StereoCameraConfig camera_;
+  Eigen::Isometry3d T_B_C_;
+  Config config_;
+
+  bool anchored_ = false;
+  bool initialize_next_ = false;  // reset() called: the next frame is the first keyframe
+  Eigen::Isometry3d T_M_B_anchor_ = Eigen::Isometry3d::Identity();
+  Matrix6d anchor_covariance_ = Matrix6d::Zero();
+
+  double last_stamp_s_ = 0.0;
+  bool has_last_stamp_ = false;
+  Eigen::Isometry3d T_M_C_last_ = Eigen::Isometry3d::Identity();
+  // Camera motion of the last frame (T_Clast_Ccur) over its time step: constant velocity.
+  Eigen::Isometry3d T_Cprev_C_last_ = Eigen::Isometry3d::Identity();
+  double last_dt_s_ = 0.0;
+  std::vector<cv::Mat> last_pyramid_;
+  double reference_gray_ = 0.0;  // brightness the next left image is scaled to
+  double right_gain_ = 1.0;      // scales the right image to the left one's brightness
+  std::vector<Landmark> landmarks_;
+
+  std::uint32_t keyframe_id_ = 0;
+  Eigen::Isometry3d T_M_C_keyframe_ = Eigen::Isometry3d::Identity();
+  int keyframe_landmarks_ = 0;
+  Matrix6d keyframe_covariance_ = Matrix6d::Zero();
+
+  std::vector<Track> last_tracks_;
+  mutable std::vector<float> scores_;  // rowSearch's scratch
+};
+
+// Empty when valid, else the first bad field and why ("min_inliers must be >= 4 (got 2)").
+std::string validate(const StereoOdometryConfig& config);
+const char* toString(StereoOdometry::State state);
+
+}  // namespace odometry
+}  // namespace surface_teleop

@@ -1,0 +1,688 @@
+#include "surface_teleop/odometry/stereo_odometry.h"
+
+#include "surface_teleop/odometry/pose_refinement.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace surface_teleop
+{
+namespace odometry
+{
+namespace
+{
+double rotationAngle(const Eigen::Matrix3d& R)
+{
+  return Eigen::AngleAxisd(R).angle();
+}
+
+std::string formatted(const char* format, double a, double b = 0.0)
+{
+  char buffer[160];
+  std::snprintf(buffer, sizeof(buffer), format, a, b);
+  return buffer;
+}
+
+template <typename T>
+void check(std::ostringstream& why, bool ok, const char* field, const char* rule, T value)
+{
+  if (why.tellp() == 0 && !ok)
+    why << field << " must be " << rule << " (got " << value << ")";
+}
+}  // namespace
+
+const char* toString(StereoOdometry::State state)
+{
+  switch (state)
+  {
+    case StereoOdometry::State::kOk:
+      return "OK";
+    case StereoOdometry::State::kLost:
+      return "LOST";
+    case StereoOdometry::State::kReinitializing:
+      return "REINITIALIZING";
+  }
+  return "UNKNOWN";
+}
+
+std::string validate(const StereoOdometryConfig& c)
+{
+  std::ostringstream why;
+  check(why, c.grid_cols >= 1 && c.grid_cols <= 64, "grid_cols", "in [1, 64]", c.grid_cols);
+  check(why, c.grid_rows >= 1 && c.grid_rows <= 64, "grid_rows", "in [1, 64]", c.grid_rows);
+  check(why, c.max_features_per_cell >= 1, "max_features_per_cell", ">= 1",
+        c.max_features_per_cell);
+  check(why, c.fast_threshold_gray >= 1 && c.fast_threshold_gray <= 255, "fast_threshold_gray",
+        "in [1, 255]", c.fast_threshold_gray);
+  check(why, c.min_feature_distance_px >= 1.0, "min_feature_distance_px", ">= 1",
+        c.min_feature_distance_px);
+  check(why, c.border_px >= 0, "border_px", ">= 0", c.border_px);
+  check(why, c.klt_window_px >= 5 && c.klt_window_px % 2 == 1, "klt_window_px", "odd and >= 5",
+        c.klt_window_px);
+  check(why, c.klt_pyramid_levels >= 0 && c.klt_pyramid_levels <= 6, "klt_pyramid_levels",
+        "in [0, 6]", c.klt_pyramid_levels);
+  check(why, c.klt_iterations >= 1, "klt_iterations", ">= 1", c.klt_iterations);
+  check(why, c.max_forward_backward_error_px > 0.0, "max_forward_backward_error_px", "> 0",
+        c.max_forward_backward_error_px);
+  check(why, c.max_stereo_row_error_px > 0.0, "max_stereo_row_error_px", "> 0",
+        c.max_stereo_row_error_px);
+  check(why, c.min_disparity_px > 0.0, "min_disparity_px", "> 0", c.min_disparity_px);
+  check(why, c.max_disparity_px > c.min_disparity_px, "max_disparity_px", "> min_disparity_px",
+        c.max_disparity_px);
+  check(why, c.stereo_patch_px >= 3 && c.stereo_patch_px <= 31 && c.stereo_patch_px % 2 == 1,
+        "stereo_patch_px", "odd and in [3, 31]", c.stereo_patch_px);
+  check(why, c.min_stereo_score > 0.0 && c.min_stereo_score < 1.0, "min_stereo_score", "in (0, 1)",
+        c.min_stereo_score);
+  check(why, c.stereo_uniqueness_ratio > 0.0 && c.stereo_uniqueness_ratio <= 1.0,
+        "stereo_uniqueness_ratio", "in (0, 1]", c.stereo_uniqueness_ratio);
+  check(why, c.ransac_threshold_px > 0.0, "ransac_threshold_px", "> 0", c.ransac_threshold_px);
+  check(why, c.ransac_iterations >= 1, "ransac_iterations", ">= 1", c.ransac_iterations);
+  check(why, c.ransac_confidence > 0.0 && c.ransac_confidence < 1.0, "ransac_confidence",
+        "in (0, 1)", c.ransac_confidence);
+  check(why, c.min_inliers >= 6, "min_inliers", ">= 6", c.min_inliers);
+  check(why, c.huber_threshold_px > 0.0, "huber_threshold_px", "> 0", c.huber_threshold_px);
+  check(why, c.refinement_iterations >= 1, "refinement_iterations", ">= 1",
+        c.refinement_iterations);
+  check(why, c.max_inlier_error_px > 0.0, "max_inlier_error_px", "> 0", c.max_inlier_error_px);
+  check(why, c.keyframe_inlier_ratio > 0.0 && c.keyframe_inlier_ratio < 1.0,
+        "keyframe_inlier_ratio", "in (0, 1)", c.keyframe_inlier_ratio);
+  check(why, c.min_keyframe_inliers >= c.min_inliers, "min_keyframe_inliers", ">= min_inliers",
+        c.min_keyframe_inliers);
+  check(why, c.keyframe_max_translation_m > 0.0, "keyframe_max_translation_m", "> 0",
+        c.keyframe_max_translation_m);
+  check(why, c.keyframe_max_rotation_rad > 0.0, "keyframe_max_rotation_rad", "> 0",
+        c.keyframe_max_rotation_rad);
+  check(why, c.min_features >= c.min_inliers, "min_features", ">= min_inliers", c.min_features);
+  check(why, c.min_mean_gray >= 0.0 && c.min_mean_gray < c.max_mean_gray, "min_mean_gray",
+        "in [0, max_mean_gray)", c.min_mean_gray);
+  check(why, c.max_mean_gray <= 255.0, "max_mean_gray", "<= 255", c.max_mean_gray);
+  check(why, c.max_speed_mps > 0.0, "max_speed_mps", "> 0", c.max_speed_mps);
+  check(why, c.max_angular_speed_rad_s > 0.0, "max_angular_speed_rad_s", "> 0",
+        c.max_angular_speed_rad_s);
+  check(why, c.max_frame_gap_s > 0.0, "max_frame_gap_s", "> 0", c.max_frame_gap_s);
+  check(why, c.min_pixel_sigma_px > 0.0, "min_pixel_sigma_px", "> 0", c.min_pixel_sigma_px);
+  check(why, c.keyframe_translation_noise_ratio >= 0.0, "keyframe_translation_noise_ratio", ">= 0",
+        c.keyframe_translation_noise_ratio);
+  check(why, c.keyframe_rotation_noise_ratio >= 0.0, "keyframe_rotation_noise_ratio", ">= 0",
+        c.keyframe_rotation_noise_ratio);
+  return why.str();
+}
+
+StereoOdometry::StereoOdometry(const vision::StereoCameraConfig& camera,
+                               const Eigen::Isometry3d& T_B_C, const Config& config)
+  : camera_(camera), T_B_C_(T_B_C), config_(config)
+{
+  std::string why = vision::validate(camera);
+  if (why.empty())
+    why = validate(config);
+  if (!why.empty())
+    throw std::invalid_argument("StereoOdometry: " + why);
+}
+
+void StereoOdometry::reset(const Eigen::Isometry3d& T_M_B, const Matrix6d& covariance)
+{
+  T_M_B_anchor_ = T_M_B;
+  anchor_covariance_ = covariance;
+  initialize_next_ = true;
+  anchored_ = true;
+  landmarks_.clear();
+  last_tracks_.clear();
+  has_last_stamp_ = false;
+  T_Cprev_C_last_ = Eigen::Isometry3d::Identity();
+  last_dt_s_ = 0.0;
+}
+
+StereoOdometry::Result StereoOdometry::fail(Result result, const std::string& reason)
+{
+  result.state = State::kLost;
+  result.reason = reason;
+  result.T_M_B = Eigen::Isometry3d::Identity();
+  anchored_ = false;
+  initialize_next_ = false;
+  landmarks_.clear();
+  has_last_stamp_ = false;
+  return result;
+}
+
+std::string StereoOdometry::checkInput(const cv::Mat& left, const cv::Mat& right, double* mean_left,
+                                       double* mean_right) const
+{
+  std::ostringstream why;
+  if (left.empty() || right.empty())
+    why << "empty image";
+  else if (left.type() != CV_8UC1 || right.type() != CV_8UC1)
+    why << "images must be mono8";
+  else if (left.cols != camera_.width_px || left.rows != camera_.height_px ||
+           right.size() != left.size())
+    why << "image size mismatch: left " << left.cols << "x" << left.rows << ", right " << right.cols
+        << "x" << right.rows << ", camera " << camera_.width_px << "x" << camera_.height_px;
+  if (!why.str().empty())
+    return why.str();
+  for (const cv::Mat* image : {&left, &right})
+  {
+    const double mean = cv::mean(*image)[0];
+    *(image == &left ? mean_left : mean_right) = mean;
+    const char* side = image == &left ? "left" : "right";
+    if (mean < config_.min_mean_gray)
+      return formatted("black image (", 0.0) + side + formatted(" mean gray %.1f)", mean);
+    if (mean > config_.max_mean_gray)
+      return formatted("saturated image (", 0.0) + side + formatted(" mean gray %.1f)", mean);
+  }
+  return std::string();
+}
+
+void StereoOdometry::buildPyramid(const cv::Mat& image, std::vector<cv::Mat>* pyramid) const
+{
+  cv::buildOpticalFlowPyramid(image, *pyramid,
+                              cv::Size(config_.klt_window_px, config_.klt_window_px),
+                              config_.klt_pyramid_levels, true);
+}
+
+std::vector<cv::Point2f> StereoOdometry::detectCorners(const cv::Mat& left) const
+{
+  // eVO spreads its corners over a grid so that the pose is conditioned by the whole field
+  // of view: per cell, the strongest FAST corners away from the tracked landmarks.
+  const int cols = config_.grid_cols, rows = config_.grid_rows;
+  const double cell_w = static_cast<double>(left.cols) / cols;
+  const double cell_h = static_cast<double>(left.rows) / rows;
+  std::vector<int> occupancy(cols * rows, 0);
+  cv::Mat taken(left.size(), CV_8UC1, cv::Scalar(0));
+  const int radius = static_cast<int>(std::ceil(config_.min_feature_distance_px));
+  for (const Landmark& l : landmarks_)
+  {
+    const int c = std::clamp(static_cast<int>(l.pixel.x / cell_w), 0, cols - 1);
+    const int r = std::clamp(static_cast<int>(l.pixel.y / cell_h), 0, rows - 1);
+    ++occupancy[r * cols + c];
+    cv::circle(taken, l.pixel, radius, cv::Scalar(255), -1);
+  }
+
+  std::vector<cv::KeyPoint> keypoints;
+  cv::FAST(left, keypoints, config_.fast_threshold_gray, true);
+  std::sort(keypoints.begin(), keypoints.end(),
+            [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
+  std::vector<cv::Point2f> corners;
+  const int b = config_.border_px;
+  for (const cv::KeyPoint& k : keypoints)
+  {
+    const int x = static_cast<int>(k.pt.x), y = static_cast<int>(k.pt.y);
+    if (x < b || y < b || x >= left.cols - b || y >= left.rows - b)
+      continue;
+    const int cell = std::clamp(static_cast<int>(y / cell_h), 0, rows - 1) * cols +
+                     std::clamp(static_cast<int>(x / cell_w), 0, cols - 1);
+    if (occupancy[cell] >= config_.max_features_per_cell || taken.at<std::uint8_t>(y, x))
+      continue;
+    ++occupancy[cell];
+    cv::circle(taken, k.pt, radius, cv::Scalar(255), -1);
+    corners.push_back(k.pt);
+  }
+  return corners;
+}
+
+int StereoOdometry::addLandmarks(const cv::Mat& left, const cv::Mat& right,
+                                 const Eigen::Isometry3d& T_M_C)
+{
+  const std::vector<cv::Point2f> corners = detectCorners(left);
+  if (corners.empty())
+    return 0;
+
+  cv::Mat right_scaled = right;
+  if (std::abs(right_gain_ - 1.0) > 1e-3)
+    right.convertTo(right_scaled, CV_8U, right_gain_);
+
+  // Stereo matching (eVO's mapping step): a ZNCC search along the rectified row over the
+  // whole disparity range, accepted only when unambiguous (the cladding's ribs and the
+  // brick courses repeat along the row), then a sub-pixel LK refinement of that match.
+  std::vector<cv::Point2f> left_points, in_right;
+  std::vector<float> searched;
+  for (const cv::Point2f& corner : corners)
+  {
+    float disparity;
+    if (!rowSearch(left, right_scaled, corner, &disparity))
+      continue;
+    left_points.push_back(corner);
+    in_right.emplace_back(corner.x - disparity, corner.y);
+    searched.push_back(disparity);
+  }
+  if (left_points.empty())
+    return 0;
+  const cv::Size window(config_.klt_window_px, config_.klt_window_px);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                  config_.klt_iterations, 0.01);
+  std::vector<std::uint8_t> status;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(left, right_scaled, left_points, in_right, status, error, window, 0,
+                           criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+
+  int added = 0;
+  for (size_t i = 0; i < left_points.size(); ++i)
+  {
+    const double disparity = left_points[i].x - in_right[i].x;
+    if (!status[i] ||
+        std::abs(in_right[i].y - left_points[i].y) > config_.max_stereo_row_error_px ||
+        std::abs(disparity - searched[i]) > 1.0 || disparity < config_.min_disparity_px ||
+        disparity > config_.max_disparity_px)
+      continue;
+    // Triangulation in the rectified pair: Z = fx b / d.
+    const double z = camera_.fx_px * camera_.baseline_m / disparity;
+    const Eigen::Vector3d p_C((left_points[i].x - camera_.cx_px) * z / camera_.fx_px,
+                              (left_points[i].y - camera_.cy_px) * z / camera_.fy_px, z);
+    landmarks_.push_back(Landmark{T_M_C * p_C, left_points[i], true});
+    ++added;
+  }
+  return added;
+}
+
+bool StereoOdometry::rowSearch(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& corner,
+                               float* disparity) const
+{
+  const int h = config_.stereo_patch_px / 2;
+  const int u = static_cast<int>(std::lround(corner.x));
+  const int v = static_cast<int>(std::lround(corner.y));
+  if (v - h < 0 || v + h >= left.rows || u - h < 0 || u + h >= left.cols)
+    return false;
+  const int d_min = std::max(0, static_cast<int>(std::floor(config_.min_disparity_px)) - 1);
+  const int d_max = std::min(static_cast<int>(std::ceil(config_.max_disparity_px)) + 1, u - h);
+  if (d_max - d_min < 2)
+    return false;
+  const int side = 2 * h + 1;
+  const int n = side * side;
+
+  float patch[32 * 32];
+  float sum = 0.0f, sum_sq = 0.0f;
+  for (int r = 0; r < side; ++r)
+  {
+    const std::uint8_t* row = left.ptr<std::uint8_t>(v - h + r) + u - h;
+    for (int c = 0; c < side; ++c)
+    {
+      patch[r * side + c] = row[c];
+      sum += row[c];
+      sum_sq += static_cast<float>(row[c]) * row[c];
+    }
+  }
+  const float mean = sum / n;
+  const float var = sum_sq - sum * mean;
+  if (var < 1e-3f * n)
+    return false;
+  for (int i = 0; i < n; ++i)
+    patch[i] -= mean;
+
+  // ZNCC(d) = sum(P' R) / sqrt(var_P var_R), P' the zero-mean left patch (so that the right
+  // patch's mean drops out of the cross term).
+  scores_.assign(d_max + 1, -1.0f);
+  for (int d = d_min; d <= d_max; ++d)
+  {
+    float cross = 0.0f, r_sum = 0.0f, r_sq = 0.0f;
+    for (int r = 0; r < side; ++r)
+    {
+      const std::uint8_t* row = right.ptr<std::uint8_t>(v - h + r) + u - d - h;
+      const float* p = patch + r * side;
+      for (int c = 0; c < side; ++c)
+      {
+        const float x = row[c];
+        cross += p[c] * x;
+        r_sum += x;
+        r_sq += x * x;
+      }
+    }
+    const float r_var = r_sq - r_sum * r_sum / n;
+    scores_[d] = r_var > 1e-3f * n ? cross / std::sqrt(var * r_var) : -1.0f;
+  }
+  int best = d_min;
+  for (int d = d_min; d <= d_max; ++d)
+    if (scores_[d] > scores_[best])
+      best = d;
+  if (best == d_min || best == d_max || scores_[best] < config_.min_stereo_score)
+    return false;
+  // Uniqueness: the best other local maximum (two or more pixels away) must be clearly worse,
+  // measured as the patch distance 1 - ZNCC.
+  float second = -1.0f;
+  for (int d = d_min + 1; d < d_max; ++d)
+    if (std::abs(d - best) >= 2 && scores_[d] >= scores_[d - 1] && scores_[d] >= scores_[d + 1])
+      second = std::max(second, scores_[d]);
+  if (1.0f - scores_[best] > config_.stereo_uniqueness_ratio * (1.0f - second))
+    return false;
+  const float a = scores_[best - 1], b = scores_[best], c = scores_[best + 1];
+  const float denominator = a - 2.0f * b + c;
+  const float offset = denominator < 0.0f ? 0.5f * (a - c) / denominator : 0.0f;
+  *disparity = static_cast<float>(best) + std::clamp(offset, -0.5f, 0.5f) + (corner.x - u);
+  return true;
+}
+
+void StereoOdometry::track(const Eigen::Isometry3d& T_M_C_predicted,
+                           const std::vector<cv::Mat>& pyramid)
+{
+  // KLT from the previous left image, seeded where the motion model puts each landmark (fast
+  // yaw moves the whole image by tens of pixels per frame), with a forward-backward check.
+  const Eigen::Isometry3d T_C_M = T_M_C_predicted.inverse();
+  std::vector<cv::Point2f> previous(landmarks_.size()), next(landmarks_.size());
+  for (size_t i = 0; i < landmarks_.size(); ++i)
+  {
+    previous[i] = landmarks_[i].pixel;
+    const Eigen::Vector3d p_C = T_C_M * landmarks_[i].p_M;
+    next[i] = previous[i];
+    if (p_C.z() > 0.1)
+    {
+      const cv::Point2f predicted(
+          static_cast<float>(camera_.fx_px * p_C.x() / p_C.z() + camera_.cx_px),
+          static_cast<float>(camera_.fy_px * p_C.y() / p_C.z() + camera_.cy_px));
+      if (predicted.x >= 0 && predicted.y >= 0 && predicted.x < camera_.width_px &&
+          predicted.y < camera_.height_px)
+        next[i] = predicted;
+    }
+  }
+  if (landmarks_.empty())
+    return;
+  const cv::Size window(config_.klt_window_px, config_.klt_window_px);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                  config_.klt_iterations, 0.01);
+  std::vector<std::uint8_t> status, back_status;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(last_pyramid_, pyramid, previous, next, status, error, window,
+                           config_.klt_pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  std::vector<cv::Point2f> back = previous;
+  cv::calcOpticalFlowPyrLK(pyramid, last_pyramid_, next, back, back_status, error, window,
+                           config_.klt_pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  const float b = static_cast<float>(config_.border_px) * 0.5f;
+  size_t kept = 0;
+  for (size_t i = 0; i < landmarks_.size(); ++i)
+  {
+    const cv::Point2f& p = next[i];
+    if (!status[i] || !back_status[i] || p.x < b || p.y < b || p.x >= camera_.width_px - b ||
+        p.y >= camera_.height_px - b ||
+        cv::norm(back[i] - previous[i]) > config_.max_forward_backward_error_px)
+      continue;
+    landmarks_[kept] = landmarks_[i];
+    landmarks_[kept].pixel = p;
+    ++kept;
+  }
+  landmarks_.resize(kept);
+}
+
+bool StereoOdometry::estimatePose(const Eigen::Isometry3d& T_M_C_predicted,
+                                  Eigen::Isometry3d* T_M_C, Matrix6d* covariance_fit, int* inliers,
+                                  std::string* reason)
+{
+  const size_t n = landmarks_.size();
+  std::vector<cv::Point3f> object(n);
+  std::vector<cv::Point2f> image(n);
+  // RANSAC in the predicted camera frame keeps the coordinates small and well conditioned.
+  const Eigen::Isometry3d T_C_M_predicted = T_M_C_predicted.inverse();
+  for (size_t i = 0; i < n; ++i)
+  {
+    const Eigen::Vector3d p = T_C_M_predicted * landmarks_[i].p_M;
+    object[i] = cv::Point3f(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                            static_cast<float>(p.z()));
+    image[i] = landmarks_[i].pixel;
+  }
+  const cv::Matx33d K(camera_.fx_px, 0.0, camera_.cx_px, 0.0, camera_.fy_px, camera_.cy_px, 0.0,
+                      0.0, 1.0);
+  cv::Mat rvec, tvec;
+  std::vector<int> ransac_inliers;
+  // eVO's pose: P3P hypotheses in a RANSAC loop on the 2D-3D matches.
+  const bool found =
+      cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, false,
+                         config_.ransac_iterations, static_cast<float>(config_.ransac_threshold_px),
+                         config_.ransac_confidence, ransac_inliers, cv::SOLVEPNP_AP3P);
+  if (!found || static_cast<int>(ransac_inliers.size()) < config_.min_inliers)
+  {
+    *reason = formatted("too few inliers (%.0f of %.0f tracked)",
+                        static_cast<double>(ransac_inliers.size()), static_cast<double>(n));
+    return false;
+  }
+  cv::Matx33d R_cv;
+  cv::Rodrigues(rvec, R_cv);
+  Eigen::Isometry3d T_Cransac_Cpred = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r)
+  {
+    for (int c = 0; c < 3; ++c)
+      T_Cransac_Cpred.linear()(r, c) = R_cv(r, c);
+    T_Cransac_Cpred.translation()(r) = tvec.at<double>(r);
+  }
+  const Eigen::Isometry3d T_M_C_ransac = T_M_C_predicted * T_Cransac_Cpred.inverse();
+
+  // Refinement: Gauss-Newton on the RANSAC inliers, then again on every landmark that the
+  // refined pose explains (RANSAC's threshold is loose on purpose).
+  PoseRefinementConfig refinement;
+  refinement.iterations = config_.refinement_iterations;
+  refinement.huber_threshold_px = config_.huber_threshold_px;
+  refinement.min_pixel_sigma_px = config_.min_pixel_sigma_px;
+  const Eigen::Isometry3d T_C_B = T_B_C_.inverse();
+  Eigen::Isometry3d T_M_B = T_M_C_ransac * T_C_B;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> pixels;
+  for (int i : ransac_inliers)
+  {
+    points.push_back(landmarks_[i].p_M);
+    pixels.emplace_back(landmarks_[i].pixel.x, landmarks_[i].pixel.y);
+  }
+  PoseRefinementResult refined;
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    refined = refinePose(points, pixels, camera_, T_B_C_, T_M_B, refinement);
+    if (!refined.valid)
+    {
+      *reason = "pose refinement failed (degenerate landmark geometry)";
+      return false;
+    }
+    T_M_B = refined.T_M_B;
+    const Eigen::Isometry3d T_C_M = (T_M_B * T_B_C_).inverse();
+    points.clear();
+    pixels.clear();
+    for (Landmark& l : landmarks_)
+    {
+      const Eigen::Vector2d pixel(l.pixel.x, l.pixel.y);
+      l.inlier = reprojectionError(l.p_M, pixel, camera_, T_C_M) < config_.max_inlier_error_px;
+      if (l.inlier)
+      {
+        points.push_back(l.p_M);
+        pixels.push_back(pixel);
+      }
+    }
+  }
+  *inliers = static_cast<int>(points.size());
+  if (*inliers < config_.min_inliers)
+  {
+    *reason = formatted("too few inliers after refinement (%.0f of %.0f tracked)", *inliers,
+                        static_cast<double>(n));
+    return false;
+  }
+  *T_M_C = T_M_B * T_B_C_;
+  *covariance_fit = refined.covariance;
+  return true;
+}
+
+bool StereoOdometry::needsKeyframe(const Eigen::Isometry3d& T_M_C, int inliers) const
+{
+  const Eigen::Isometry3d T_K_C = T_M_C_keyframe_.inverse() * T_M_C;
+  return inliers < config_.keyframe_inlier_ratio * keyframe_landmarks_ ||
+         inliers < config_.min_keyframe_inliers ||
+         T_K_C.translation().norm() > config_.keyframe_max_translation_m ||
+         rotationAngle(T_K_C.rotation()) > config_.keyframe_max_rotation_rad;
+}
+
+StereoOdometry::Result StereoOdometry::process(double stamp_s, const cv::Mat& left,
+                                               const cv::Mat& right)
+{
+  const auto start = std::chrono::steady_clock::now();
+  Result result = processFrame(stamp_s, left, right);
+  result.processing_time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+StereoOdometry::Result StereoOdometry::processFrame(double stamp_s, const cv::Mat& left_raw,
+                                                    const cv::Mat& right_raw)
+{
+  Result result;
+  result.keyframe_id = keyframe_id_;
+  double mean_left = 0.0, mean_right = 0.0;
+  const std::string bad_input = checkInput(left_raw, right_raw, &mean_left, &mean_right);
+  if (!bad_input.empty())
+    return fail(result, bad_input);
+
+  if (!anchored_)
+  {
+    const cv::Mat& left = left_raw;
+    // Lost: tell the caller whether this frame could restart tracking, so that it fetches an
+    // anchor pose (reset) only when it is worth it.
+    const size_t corners = detectCorners(left).size();
+    result.features_tracked = static_cast<int>(corners);
+    if (static_cast<int>(corners) < config_.min_features)
+      return fail(result, formatted("too few features (%.0f corners)", corners));
+    result.state = State::kReinitializing;
+    result.reason = "trackable again, waiting for an anchor pose (reset)";
+    return result;
+  }
+
+  double dt = 0.0;
+  if (has_last_stamp_)
+  {
+    dt = stamp_s - last_stamp_s_;
+    if (!(dt > 0.0))
+      return fail(result, formatted("stamp not increasing (%.3f s after the last frame)", dt));
+    if (dt > config_.max_frame_gap_s)
+      return fail(result, formatted("frames dropped (gap %.3f s > max_frame_gap_s %.3f s)", dt,
+                                    config_.max_frame_gap_s));
+  }
+
+  // Photometric normalisation: KLT assumes brightness constancy, which the gain jitter of
+  // auto-exposure and the two sensors' different responses break (a 2 % gain error biases an
+  // LK track by about 0.1 px). Each left image is scaled to the brightness of the previous one
+  // (which follows the raw brightness slowly, so that a change of scene content is not taken
+  // for a gain), the right image to the left one's, at keyframes only.
+  double gain = 1.0;
+  if (!initialize_next_)
+    gain = std::clamp(reference_gray_ / mean_left, 0.8, 1.25);
+  constexpr double kBrightnessFollow = 0.05;
+  reference_gray_ = (1.0 - kBrightnessFollow) * gain * mean_left + kBrightnessFollow * mean_left;
+  cv::Mat left = left_raw;
+  if (std::abs(gain - 1.0) > 1e-3)
+    left_raw.convertTo(left, CV_8U, gain);
+  const double right_gain = gain * mean_left / mean_right;
+  right_gain_ = std::clamp(right_gain, 0.8, 1.25);
+  const cv::Mat& right = right_raw;
+
+  std::vector<cv::Mat> pyramid;
+  buildPyramid(left, &pyramid);
+
+  if (initialize_next_)
+  {
+    // First keyframe at the anchor pose (eVO's initialisation: stereo landmarks of one frame).
+    const Eigen::Isometry3d T_M_C = T_M_B_anchor_ * T_B_C_;
+    landmarks_.clear();
+    last_pyramid_ = std::move(pyramid);
+    const int added = addLandmarks(left, right, T_M_C);
+    if (added < config_.min_inliers)
+      return fail(result, formatted("too few features (%.0f stereo landmarks)", added));
+    initialize_next_ = false;
+    ++keyframe_id_;
+    T_M_C_keyframe_ = T_M_C;
+    keyframe_landmarks_ = added;
+    keyframe_covariance_ = anchor_covariance_;
+    T_M_C_last_ = T_M_C;
+    T_Cprev_C_last_ = Eigen::Isometry3d::Identity();
+    last_dt_s_ = 0.0;
+    last_stamp_s_ = stamp_s;
+    has_last_stamp_ = true;
+    result.state = State::kOk;
+    result.T_M_B = T_M_B_anchor_;
+    result.covariance = anchor_covariance_;
+    result.features_tracked = added;
+    result.inliers = added;
+    result.keyframe_id = keyframe_id_;
+    result.new_keyframe = true;
+    last_tracks_.clear();
+    for (const Landmark& l : landmarks_)
+      last_tracks_.push_back(Track{l.pixel, true});
+    return result;
+  }
+
+  // Constant-velocity prediction of the camera (scaled to this frame's time step).
+  Eigen::Isometry3d T_M_C_predicted = T_M_C_last_;
+  if (last_dt_s_ > 0.0)
+  {
+    const double scale = dt / last_dt_s_;
+    const Eigen::AngleAxisd rotation(T_Cprev_C_last_.rotation());
+    Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+    step.linear() = Eigen::AngleAxisd(rotation.angle() * scale, rotation.axis()).toRotationMatrix();
+    step.translation() = T_Cprev_C_last_.translation() * scale;
+    T_M_C_predicted = T_M_C_last_ * step;
+  }
+
+  track(T_M_C_predicted, pyramid);
+  result.features_tracked = static_cast<int>(landmarks_.size());
+  if (static_cast<int>(landmarks_.size()) < config_.min_features)
+    return fail(result, formatted("too few features tracked (%.0f)", landmarks_.size()));
+
+  Eigen::Isometry3d T_M_C;
+  Matrix6d covariance_fit;
+  std::string why;
+  int inliers = 0;
+  if (!estimatePose(T_M_C_predicted, &T_M_C, &covariance_fit, &inliers, &why))
+    return fail(result, why);
+  result.inliers = inliers;
+
+  const Eigen::Isometry3d T_Clast_C = T_M_C_last_.inverse() * T_M_C;
+  const Eigen::Isometry3d T_C_B = T_B_C_.inverse();
+  const Eigen::Isometry3d T_M_B = T_M_C * T_C_B;
+  const double speed = (T_M_B.translation() - (T_M_C_last_ * T_C_B).translation()).norm() / dt;
+  const double angular_speed = rotationAngle(T_Clast_C.rotation()) / dt;
+  if (speed > config_.max_speed_mps)
+    return fail(result, formatted("implausible jump (%.1f m/s > max_speed_mps %.1f)", speed,
+                                  config_.max_speed_mps));
+  if (angular_speed > config_.max_angular_speed_rad_s)
+    return fail(result, formatted("implausible jump (%.1f rad/s > max_angular_speed_rad_s %.1f)",
+                                  angular_speed, config_.max_angular_speed_rad_s));
+
+  // Accepted: outliers leave the local map, the motion model and the frame move on.
+  last_tracks_.clear();
+  size_t kept = 0;
+  for (size_t i = 0; i < landmarks_.size(); ++i)
+  {
+    last_tracks_.push_back(Track{landmarks_[i].pixel, landmarks_[i].inlier});
+    if (landmarks_[i].inlier)
+      landmarks_[kept++] = landmarks_[i];
+  }
+  landmarks_.resize(kept);
+  T_Cprev_C_last_ = T_Clast_C;
+  last_dt_s_ = dt;
+  last_stamp_s_ = stamp_s;
+  T_M_C_last_ = T_M_C;
+  last_pyramid_ = std::move(pyramid);
+
+  result.covariance = covariance_fit + keyframe_covariance_;
+  if (needsKeyframe(T_M_C, inliers))
+  {
+    // New keyframe: the landmarks still tracked stay (eVO's local map); new corners are
+    // triangulated in the cells that lack them, from this frame's pose. What this pose's
+    // error will do to them is added to the keyframe chain's uncertainty.
+    const Eigen::Isometry3d T_K_C = T_M_C_keyframe_.inverse() * T_M_C;
+    const double sigma_t = config_.keyframe_translation_noise_ratio * T_K_C.translation().norm();
+    const double sigma_r = config_.keyframe_rotation_noise_ratio *
+                           (rotationAngle(T_K_C.rotation()) + T_K_C.translation().norm());
+    keyframe_covariance_ = result.covariance;
+    keyframe_covariance_.topLeftCorner<3, 3>() += sigma_t * sigma_t * Eigen::Matrix3d::Identity();
+    keyframe_covariance_.bottomRightCorner<3, 3>() +=
+        sigma_r * sigma_r * Eigen::Matrix3d::Identity();
+    ++keyframe_id_;
+    addLandmarks(left, right, T_M_C);
+    T_M_C_keyframe_ = T_M_C;
+    keyframe_landmarks_ = static_cast<int>(landmarks_.size());
+    result.new_keyframe = true;
+  }
+  result.state = State::kOk;
+  result.T_M_B = T_M_B;
+  result.keyframe_id = keyframe_id_;
+  return result;
+}
+
+}  // namespace odometry
+}  // namespace surface_teleop
