@@ -43,8 +43,15 @@ void M100Sim::step()
   disturbance_.step(dt_s_);
   // Disturbances act on a flying vehicle; the floor carries a landed one.
   const bool flying = !vehicle_.state().on_ground || command.thrust_percent > 0.0;
+  const Eigen::Vector3d velocity_before = vehicle_.state().velocity_mps;
   vehicle_.step(command, flying ? disturbance_.force() : Eigen::Vector3d::Zero(),
                 disturbance_.windVelocity(), dt_s_);
+  const Eigen::Vector3d mean_acceleration =
+      (vehicle_.state().velocity_mps - velocity_before) / dt_s_;
+  imu_specific_force_sum_ +=
+      vehicle_.orientation().conjugate() *
+      (mean_acceleration + config_.vehicle.gravity_mps2 * Eigen::Vector3d::UnitZ());
+  ++imu_steps_;
   const double hover_thrust_n = config_.vehicle.mass_kg * config_.vehicle.gravity_mps2;
   battery_.step(vehicle_.state().thrust_n / hover_thrust_n, dt_s_);
   time_s_ += dt_s_;
@@ -79,12 +86,21 @@ Ack M100Sim::startTask(Task task)
 
 ImuModel::Sample M100Sim::readImu(double dt_s)
 {
-  return imu_.measure(vehicle_.angularVelocityBody(), vehicle_.specificForceBody(), dt_s);
+  // A MEMS IMU reports the specific force averaged over its sample interval, so an impulse
+  // (a touchdown stopping the vehicle within one physics step) shows in it as the change of
+  // velocity it caused; the instantaneous value would miss it.
+  Eigen::Vector3d specific_force = vehicle_.specificForceBody();
+  if (imu_steps_ > 0)
+    specific_force = imu_specific_force_sum_ / imu_steps_;
+  imu_specific_force_sum_.setZero();
+  imu_steps_ = 0;
+  return imu_.measure(vehicle_.angularVelocityBody(), specific_force, dt_s);
 }
 
 double M100Sim::readBarometricHeight(double dt_s)
 {
-  return barometer_.measure(vehicle_.state().position_m.z() - config_.initial_z_m, dt_s);
+  // Height above the take-off point: 0 on the ground, where base_link stands on the skids.
+  return barometer_.measure(vehicle_.state().position_m.z() - vehicle_.landedHeight(), dt_s);
 }
 
 double M100Sim::readLaserRange()

@@ -102,6 +102,8 @@ private:
   M100Autopilot autopilot_;
   DisturbanceModel disturbance_;
   ImuModel imu_;
+  Eigen::Vector3d imu_specific_force_sum_ = Eigen::Vector3d::Zero();  // since the last readImu()
+  int imu_steps_ = 0;
   Barometer barometer_;
   LaserRangefinder laser_;
   BatteryModel battery_;
