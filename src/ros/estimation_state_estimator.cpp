@@ -126,7 +126,8 @@ StateEstimatorParams readStateEstimatorParams(const ParamReader& params)
   }
 
   p.estimator.floor_z_m = p.initial_z_m;
-  p.estimator.takeoff_z_m = p.initial_z_m;
+  // height_above_takeoff is 0 where base_link stood at take-off, on its skids.
+  p.estimator.takeoff_z_m = p.initial_z_m + p.landed_base_height_m;
   readEstimatorConfig(params, &p.estimator);
   const std::string why = estimation::validate(p.estimator);
   if (!why.empty())
