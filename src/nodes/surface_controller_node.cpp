@@ -247,6 +247,12 @@ private:
     {
       std::lock_guard<std::mutex> lock(mutex_);
       res.success = controller_->canTakeoff(&reason);
+      if (res.success &&
+          (!has_state_ || (ros::Time::now() - last_odometry_time_).toSec() > odometry_timeout_s_))
+      {
+        res.success = false;
+        reason = "take-off needs the vehicle's state: no recent /state/odometry";
+      }
     }
     res.success = res.success && callAuthority(&reason) &&
                   callTask(DroneTaskControl::Request::TASK_TAKEOFF, &reason);
