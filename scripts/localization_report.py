@@ -21,6 +21,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 
 import numpy as np
 
@@ -130,8 +131,15 @@ def velocity_rms(run_dir, window):
     return float(np.sqrt(np.mean(np.sum(err ** 2, axis=1)))), (t[sel], np.linalg.norm(err, axis=1))
 
 
-def run_evo(run_dir, name):
-    """evo's APE (translation, no alignment) of NAME.tum against truth.tum, with its plot."""
+def write_tum(path, rows):
+    with open(path, "w") as f:
+        for r in rows:
+            f.write("%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n" % tuple(r))
+
+
+def run_evo(run_dir, name, truth, est):
+    """evo's APE (translation, no alignment) of NAME.tum against truth.tum, with its plot.
+    It reads copies of the complete rows: the recorder may still be writing the files."""
     evo = os.path.join(EVO_VENV_BIN, "evo_ape")
     if not os.path.exists(evo):
         evo = shutil.which("evo_ape")
@@ -140,7 +148,10 @@ def run_evo(run_dir, name):
     zip_path = os.path.join(run_dir, "evo_%s.zip" % name)
     if os.path.exists(zip_path):
         os.remove(zip_path)
-    cmd = [evo, "tum", os.path.join(run_dir, "truth.tum"), os.path.join(run_dir, name + ".tum"),
+    scratch = tempfile.mkdtemp(prefix="evo_")
+    write_tum(os.path.join(scratch, "truth.tum"), truth)
+    write_tum(os.path.join(scratch, name + ".tum"), est)
+    cmd = [evo, "tum", os.path.join(scratch, "truth.tum"), os.path.join(scratch, name + ".tum"),
            "--pose_relation", "trans_part", "--t_max_diff", "0.006", "--plot_mode", "xyz",
            "--save_plot", os.path.join(run_dir, "evo_%s.png" % name), "--save_results", zip_path,
            "--no_warnings"]
@@ -149,6 +160,8 @@ def run_evo(run_dir, name):
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
     except (OSError, subprocess.TimeoutExpired) as err:
         return {"error": str(err)}
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
     stats = {}
     for line in out.stdout.splitlines():
         parts = line.split()
@@ -187,7 +200,8 @@ def compute(run_dir, window=None):
         result["vo"]["longest_gap_s"] = float(gaps.max())
     for name in ("vo", "estimate"):
         if name in result:
-            result[name]["evo_ape"] = run_evo(run_dir, name)
+            result[name]["evo_ape"] = run_evo(run_dir, name, truth,
+                                              load_tum(os.path.join(run_dir, name + ".tum")))
     return result
 
 
