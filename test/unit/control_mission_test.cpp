@@ -82,6 +82,18 @@ protected:
     return out;
   }
 
+  // Take off (the autopilot climbs the MAV to 1.2 m) and ask for the approach.
+  void takeOffAndEngage()
+  {
+    std::string reason;
+    controller.takeoffStarted(mav.s.stamp_s);
+    tick();
+    mav.s.position.z() = 1.2;
+    controller.onFlightStatus(FlightStatus::kInAirStandby, mav.s.stamp_s);
+    tick();
+    ASSERT_TRUE(controller.requestEngage(&reason)) << reason;
+  }
+
   // Take off (the autopilot climbs the MAV to 1.2 m) and fly onto the surface.
   void takeOffAndApproach()
   {
@@ -459,13 +471,7 @@ TEST_F(MissionTest, GivenLocalizationLostThenLandingWantedAndTakeoffRefused)
 
 TEST_F(MissionTest, GivenLocalizationDegradedDuringApproachThenApproachResumesWhenOk)
 {
-  std::string reason;
-  controller.takeoffStarted(mav.s.stamp_s);
-  tick();
-  mav.s.position.z() = 1.2;
-  controller.onFlightStatus(FlightStatus::kInAirStandby, mav.s.stamp_s);
-  tick();
-  ASSERT_TRUE(controller.requestEngage(&reason)) << reason;
+  ASSERT_NO_FATAL_FAILURE(takeOffAndEngage());
   for (int k = 0; k < 100; ++k)
     tick();
   ASSERT_EQ(controller.state(), MissionState::kApproach);
@@ -490,13 +496,7 @@ TEST_F(MissionTest, GivenLaggedVehicleWhenApproachingThenAtMost2cmPastTheSurface
   // Approaching is when the MAV is closest to hitting a structure it has not been checked
   // against yet: it must not overshoot towards it.
   mav.attitude_lag_s = 0.25;
-  std::string reason;
-  controller.takeoffStarted(mav.s.stamp_s);
-  tick();
-  mav.s.position.z() = 1.2;
-  controller.onFlightStatus(FlightStatus::kInAirStandby, mav.s.stamp_s);
-  tick();
-  ASSERT_TRUE(controller.requestEngage(&reason)) << reason;
+  ASSERT_NO_FATAL_FAILURE(takeOffAndEngage());
   double closest_radius = 1e9;
   for (int k = 0; k < 3000; ++k)
   {
@@ -517,12 +517,7 @@ TEST_F(MissionTest, GivenSmallCylinderAtFullSpeedThenAutomaticHeadingLagsUnder3D
   mav.s.position = Vector3d(3.0, 0.0, 0.0);
   mav.attitude_lag_s = 0.2;
   mav.yaw_rate_lag_s = 0.1;  // the M100's yaw-rate response (config/m100_sim.yaml)
-  controller.takeoffStarted(mav.s.stamp_s);
-  tick();
-  mav.s.position.z() = 1.2;
-  controller.onFlightStatus(FlightStatus::kInAirStandby, mav.s.stamp_s);
-  tick();
-  ASSERT_TRUE(controller.requestEngage(&reason)) << reason;
+  ASSERT_NO_FATAL_FAILURE(takeOffAndEngage());
   for (int k = 0; k < 3000 && controller.state() != MissionState::kHold; ++k)
     tick();
   for (int k = 0; k < 200; ++k)
