@@ -81,10 +81,11 @@ function(surface_teleop_rostest name)
 endfunction()
 
 # A rostest whose checker is a script or another node (no gtest executable of its own).
+# ARGS (name:=value) registers one more variant of the same launch file.
 function(surface_teleop_rostest_script name)
-  cmake_parse_arguments(ARG "" "" "DEPENDS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "DEPENDS;ARGS" ${ARGN})
   if(CATKIN_ENABLE_TESTING)
-    add_rostest(test/ros/${name}.test DEPENDENCIES ${ARG_DEPENDS})
+    add_rostest(test/ros/${name}.test DEPENDENCIES ${ARG_DEPENDS} ARGS ${ARG_ARGS})
   endif()
 endfunction()
 

@@ -17,9 +17,5 @@ surface_teleop_node(flight_evaluator SOURCES src/nodes/flight_evaluator_node.cpp
 catkin_install_python(PROGRAMS scripts/scripted_operator scripts/flight_report.py
                       DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-# The paper's three missions flown in simulation (closed loop on m100_sim).
-foreach(mission cylinder plane tunnel)
-  surface_teleop_rostest_script(mission_${mission}
-                                DEPENDS surface_controller flight_evaluator m100_sim
-                                        ground_truth_localization)
-endforeach()
+# Every program the project starts is installed by scripts/apt-packages.txt.
+surface_teleop_rostest_script(installed_programs)

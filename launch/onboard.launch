@@ -1,29 +1,48 @@
 <launch>
   <!-- Everything that runs on the NUC: the autopilot bridge (simulated M100, or DJI's dji_sdk
-       node started separately on the real vehicle), localization and the surface controller. -->
+       node started separately on the real vehicle), localization (stereo visual odometry fused
+       with the IMU and the height sensors by the state estimator, or the simulator's truth),
+       dense stereo depth and the surface controller. -->
   <arg name="autopilot" default="sim" doc="sim: start m100_sim here | dji: a real dji_sdk node"/>
   <arg name="surface" default="cylinder" doc="config/surfaces/SURFACE.yaml"/>
-  <arg name="surface_file" default="$(find surface_teleop)/config/surfaces/$(arg surface).yaml"/>
+  <arg name="surface_file" default="$(find surface_teleop)/config/surfaces/$(arg surface).yaml"
+       doc="any surface YAML (doc/surfaces.md); overrides surface"/>
+  <arg name="scene_origin" default="$(eval surface if surface in ('cylinder', 'plane', 'tunnel') else 'cylinder')"
+       doc="sim: which structure of the warehouse stands at the map origin (cylinder | plane | tunnel)"/>
   <arg name="controller_config" default="$(find surface_teleop)/config/controller.yaml"/>
-  <arg name="localization" default="ground_truth"
-       doc="ground_truth: simulator truth through a noise and latency model (sim only)"/>
+  <arg name="localization" default="vo"
+       doc="vo: stereo_odometry + state_estimator | ground_truth: simulator truth through a noise and latency model (sim only)"/>
+  <arg name="vo_config" default="$(find surface_teleop)/config/stereo_odometry.yaml"/>
+  <arg name="estimator_config" default="$(find surface_teleop)/config/state_estimator.yaml"/>
   <arg name="sim_config" default="$(find surface_teleop)/config/m100_sim.yaml"/>
-  <arg name="initial_pose_file" default="" doc="YAML with initial_pose for m100_sim"/>
+  <arg name="initial_pose_file" default=""
+       doc="YAML with initial_pose (the take-off pose of base_link in map) for m100_sim, the VO and the estimator"/>
   <arg name="real_time_factor" default="1.0"/>
-  <arg name="camera" default="true" doc="sim: render the stereo pair"/>
+  <arg name="camera" default="true" doc="sim: render the stereo pair (the VO needs it)"/>
   <arg name="perception" default="true" doc="stereo_depth on the stereo pair"/>
 
   <group if="$(eval autopilot == 'sim')">
     <include file="$(find surface_teleop)/launch/m100_sim.launch">
       <arg name="config" value="$(arg sim_config)"/>
       <arg name="real_time_factor" value="$(arg real_time_factor)"/>
-      <arg name="localization" value="$(arg localization)"/>
-      <arg name="camera" value="$(arg camera)"/>
-      <!-- the warehouse has the three missions' structures; the surface says which is here -->
-      <arg name="scene_origin" value="$(arg surface)"/>
+      <arg name="localization" value="$(eval 'ground_truth' if localization == 'ground_truth' else 'none')"/>
+      <arg name="camera" value="$(eval str(camera).lower() == 'true' or localization == 'vo')"/>
+      <!-- the warehouse has the three missions' structures; scene_origin says which is here -->
+      <arg name="scene_origin" value="$(arg scene_origin)"/>
     </include>
     <rosparam if="$(eval initial_pose_file != '')" ns="m100_sim" command="load"
               file="$(arg initial_pose_file)"/>
+  </group>
+
+  <group if="$(eval localization == 'vo')">
+    <node pkg="surface_teleop" type="stereo_odometry" name="stereo_odometry" output="screen">
+      <rosparam command="load" file="$(arg vo_config)"/>
+      <rosparam if="$(eval initial_pose_file != '')" command="load" file="$(arg initial_pose_file)"/>
+    </node>
+    <node pkg="surface_teleop" type="state_estimator" name="state_estimator" output="screen">
+      <rosparam command="load" file="$(arg estimator_config)"/>
+      <rosparam if="$(eval initial_pose_file != '')" command="load" file="$(arg initial_pose_file)"/>
+    </node>
   </group>
 
   <node if="$(arg perception)" pkg="surface_teleop" type="stereo_depth" name="stereo_depth"

@@ -4,8 +4,13 @@
          roslaunch surface_teleop sim.launch scenario:=plane rviz:=true -->
   <arg name="scenario" default="cylinder"
        doc="config/scenarios/SCENARIO.yaml flown by the scripted operator; none: fly it yourself"/>
-  <arg name="surface" default="$(eval scenario if scenario != 'none' else 'cylinder')"/>
-  <arg name="localization" default="ground_truth"/>
+  <arg name="surface" default="$(eval scenario if scenario != 'none' else 'cylinder')"
+       doc="config/surfaces/SURFACE.yaml"/>
+  <arg name="surface_file" default="$(find surface_teleop)/config/surfaces/$(arg surface).yaml"
+       doc="any surface YAML (doc/surfaces.md); overrides surface"/>
+  <arg name="scene_origin" default="$(eval surface if surface in ('cylinder', 'plane', 'tunnel') else 'cylinder')"
+       doc="which structure of the warehouse stands at the map origin (cylinder | plane | tunnel)"/>
+  <arg name="localization" default="vo" doc="vo: stereo_odometry + state_estimator | ground_truth"/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false" doc="rosbag of every topic but images, in output_dir"/>
   <arg name="output_dir" default="" doc="where flight_evaluator and the operator write the run"/>
@@ -21,6 +26,8 @@
   <include file="$(find surface_teleop)/launch/onboard.launch">
     <arg name="autopilot" value="sim"/>
     <arg name="surface" value="$(arg surface)"/>
+    <arg name="surface_file" value="$(arg surface_file)"/>
+    <arg name="scene_origin" value="$(arg scene_origin)"/>
     <arg name="localization" value="$(arg localization)"/>
     <arg name="sim_config" value="$(arg sim_config)"/>
     <arg name="controller_config" value="$(arg controller_config)"/>
@@ -38,7 +45,7 @@
   <node if="$(eval output_dir != '')" pkg="surface_teleop" type="flight_evaluator"
         name="flight_evaluator" output="screen">
     <param name="output_dir" value="$(arg output_dir)"/>
-    <rosparam command="load" file="$(find surface_teleop)/config/surfaces/$(arg surface).yaml"/>
+    <rosparam command="load" file="$(arg surface_file)"/>
   </node>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"

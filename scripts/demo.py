@@ -2,7 +2,13 @@
 """The demo: flies the pillar (cylinder) inspection mission in simulation with the scripted
 operator, headless, and writes a report (the paper's Figures 9-11 and a summary) under report/.
 
-    scripts/run demo [--scenario cylinder|plane|tunnel|all] [--real-time-factor 2.0]
+    scripts/run demo [--scenario cylinder|plane|tunnel|all] [--localization vo|ground_truth]
+                     [--real-time-factor R]
+
+By default the MAV flies on what it sees: stereo visual odometry fused with the IMU and the
+height sensors by the state estimator, with stereo depth running, at real time (1.0; the
+camera is rendered at 20 Hz of sim time). --localization ground_truth flies on the
+simulator's truth with nothing rendered, at 2x by default.
 """
 import argparse
 import json
@@ -28,14 +34,16 @@ def phases(run_dir):
         return []
 
 
-def fly(scenario, run_dir, rtf, timeout_s):
+def fly(scenario, run_dir, localization, rtf, timeout_s):
     os.makedirs(run_dir, exist_ok=True)
-    for name in ("flight.csv", "timeline.json", "metrics.json"):
+    for name in ("flight.csv", "timeline.json", "metrics.json", "truth.tum", "estimate.tum", "vo.tum",
+                 "estimate.csv", "localization.png"):
         if os.path.exists(os.path.join(run_dir, name)):
             os.remove(os.path.join(run_dir, name))
     log = open(os.path.join(run_dir, "launch.log"), "w")
     cmd = ["roslaunch", "surface_teleop", "sim.launch", "scenario:=" + scenario,
-           "output_dir:=" + run_dir, "real_time_factor:=%g" % rtf, "perception:=false"]
+           "output_dir:=" + run_dir, "real_time_factor:=%g" % rtf, "localization:=" + localization,
+           "perception:=%s" % ("true" if localization == "vo" else "false")]
     print("[demo] %s: %s" % (scenario, " ".join(cmd)), flush=True)
     launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     seen, start = [], time.time()
@@ -66,21 +74,27 @@ def main():
     parser.add_argument("--workspace", required=True)
     parser.add_argument("--report", required=True)
     parser.add_argument("--scenario", default="cylinder", choices=SCENARIOS + ("all",))
-    parser.add_argument("--real-time-factor", type=float, default=2.0,
-                        help="simulated seconds per wall second (lower it on a slow machine)")
+    parser.add_argument("--localization", default="vo", choices=("vo", "ground_truth"))
+    parser.add_argument("--real-time-factor", type=float, default=None,
+                        help="simulated seconds per wall second (default 1 with vo, 2 with "
+                             "ground_truth; lower it on a slow machine)")
     parser.add_argument("--timeout", type=float, default=900.0, help="wall seconds per mission")
     args = parser.parse_args()
     scenarios = SCENARIOS if args.scenario == "all" else (args.scenario,)
+    rtf = args.real_time_factor or (1.0 if args.localization == "vo" else 2.0)
+    where = ("localization by stereo visual odometry fused with the IMU and the height sensors "
+             "(stereo_odometry + state_estimator), stereo depth running" if args.localization == "vo"
+             else "localization from ground truth through 1 cm noise and 50 ms latency")
     sections = ["# surface_teleop demo report", "",
                 "Simulated DJI Matrice 100 (m100_sim with turbulence, gusts and a payload imbalance), "
-                "localization from ground truth through 1 cm noise and 50 ms latency, the scripted "
-                "operator of config/scenarios/. Indicators from ground truth; the paper's numbers "
-                "are from its real flights (ETFA 2020, Section IV).", ""]
+                "%s, the scripted operator of config/scenarios/, real-time factor %g. Indicators "
+                "from ground truth; the paper's numbers are from its real flights (ETFA 2020, "
+                "Section IV)." % (where, rtf), ""]
     status = 0
     for scenario in scenarios:
         run_dir = os.path.join(os.path.abspath(args.report), scenario)
         try:
-            fly(scenario, run_dir, args.real_time_factor, args.timeout)
+            fly(scenario, run_dir, args.localization, rtf, args.timeout)
             metrics = flight_report.compute_metrics(run_dir, scenario)
         except (RuntimeError, ValueError, OSError) as err:
             print("[demo] %s failed: %s" % (scenario, err), file=sys.stderr)
@@ -88,7 +102,7 @@ def main():
             status = 1
             continue
         with open(os.path.join(run_dir, "metrics.json"), "w") as f:
-            json.dump(metrics, f, indent=2)
+            json.dump(flight_report.public(metrics), f, indent=2)
         flight_report.plot(run_dir, metrics, TITLES[scenario])
         summary = flight_report.summary_markdown(metrics, TITLES[scenario])
         with open(os.path.join(run_dir, "summary.md"), "w") as f:
