@@ -1,14 +1,27 @@
-// Depth benchmark (issue 4, section 4): our ELAS-style matcher against OpenCV's StereoSGBM
-// (3-way mode, one thread) on the real Middlebury 2014 Motorcycle pair shipped by Debian's
-// python3-skimage, and on synthetic 640x480 frames with exact ground truth. For each method:
-// median time per pair, density, bad-1px and bad-2px (share of ground-truth-valid pixels
-// off by more than 1 / 2 px; a pixel without a disparity counts as off).
-// Run by `scripts/run bench depth`, without arguments, from any directory.
+// Depth benchmark (issue 12): our ELAS-style matcher against OpenCV's StereoSGBM (MODE_SGBM and
+// MODE_SGBM_3WAY) and StereoBM, all with the same numDisparities and one thread
+// (cv::setNumThreads(1)), on real pairs with ground truth (Middlebury 2014 Motorcycle from
+// python3-skimage, Middlebury 2006 Aloe from opencv-doc via scripts/fetch_aloe.sh; each at full
+// and half size), on frames of the simulated warehouse and on synthetic frames.
+//
+// Every method of a dataset runs once per round, rounds repeated (--repeats, default 7): the
+// machine's load weighs on all alike; each time is the median over the rounds. Our matcher runs
+// in two builds of the same sources in this one binary: the default build (portable,
+// -march=x86-64-v3 unless SURFACE_TELEOP_VISION_NATIVE) and a -march=native one.
+//
+// Scores follow the Middlebury conventions, over pixels with a valid ground truth: bad-N over
+// all of them (a missing disparity counts as bad), bad-2 over the pixels the method estimated,
+// density (share of them estimated); then the same outside the left band x < numDisparities,
+// where a partner may lie outside the right image (SGBM and BM leave that band empty).
+// Run by `scripts/run bench depth`; `bench_depth --help` for the options.
+#include "depth_bench_elas.h"
+
 #include "surface_teleop/sim/stereo_renderer.h"
+#include "surface_teleop/vision/disparity_metrics.h"
 #include "surface_teleop/vision/elas_matcher.h"
+#include "surface_teleop/vision/stereo_datasets.h"
 #include "surface_teleop/vision/synthetic_stereo.h"
 
-#include <zlib.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -16,13 +29,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
-#include <fstream>
+#include <ctime>
 #include <functional>
-#include <iterator>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -35,229 +48,219 @@ using surface_teleop::vision::ElasConfig;
 using surface_teleop::vision::ElasMatcher;
 using surface_teleop::vision::ElasPreset;
 using surface_teleop::vision::evaluateDisparity;
+using surface_teleop::vision::StereoDataset;
 
-const char* const kSkimageData = "/usr/lib/python3/dist-packages/skimage/data";
-constexpr int kRuns = 15;
-
-uint32_t readLe(const unsigned char* p, int bytes)
+struct Options
 {
-  uint32_t value = 0;
-  for (int i = bytes - 1; i >= 0; --i)
-  {
-    value = (value << 8) | p[i];
-  }
-  return value;
-}
-
-// First member of a .npz (a zip of .npy files, stored or deflated), as the raw .npy bytes.
-std::vector<unsigned char> readFirstNpzMember(const std::string& path)
-{
-  std::ifstream file(path, std::ios::binary);
-  if (!file)
-  {
-    throw std::runtime_error("cannot open " + path);
-  }
-  const std::vector<unsigned char> zip((std::istreambuf_iterator<char>(file)),
-                                       std::istreambuf_iterator<char>());
-  if (zip.size() < 30 || readLe(zip.data(), 4) != 0x04034b50)
-  {
-    throw std::runtime_error(path + " is not a zip archive");
-  }
-  const uint32_t method = readLe(&zip[8], 2);
-  uint32_t compressed = readLe(&zip[18], 4);
-  const uint32_t size = readLe(&zip[22], 4);
-  const size_t data = 30 + readLe(&zip[26], 2) + readLe(&zip[28], 2);
-  if (size == 0 || compressed == 0 || data + compressed > zip.size())
-  {
-    throw std::runtime_error(path + ": member sizes missing from the local header");
-  }
-  std::vector<unsigned char> out(size);
-  if (method == 0)
-  {
-    std::memcpy(out.data(), &zip[data], size);
-    return out;
-  }
-  if (method != 8)
-  {
-    throw std::runtime_error(path + ": unsupported zip compression method");
-  }
-  z_stream stream{};
-  stream.next_in = const_cast<unsigned char*>(&zip[data]);
-  stream.avail_in = compressed;
-  stream.next_out = out.data();
-  stream.avail_out = size;
-  // Raw deflate: zip members carry no zlib header.
-  if (inflateInit2(&stream, -MAX_WBITS) != Z_OK || inflate(&stream, Z_FINISH) != Z_STREAM_END)
-  {
-    inflateEnd(&stream);
-    throw std::runtime_error(path + ": corrupt deflate stream");
-  }
-  inflateEnd(&stream);
-  return out;
-}
-
-// A little-endian float32, C-order, 2-D .npy array.
-cv::Mat parseNpyFloat2d(const std::vector<unsigned char>& npy)
-{
-  if (npy.size() < 12 || std::memcmp(npy.data(), "\x93NUMPY", 6) != 0)
-  {
-    throw std::runtime_error("not a .npy array");
-  }
-  const int major = npy[6];
-  const size_t header_len = major == 1 ? readLe(&npy[8], 2) : readLe(&npy[8], 4);
-  const size_t header_start = major == 1 ? 10 : 12;
-  const std::string header(reinterpret_cast<const char*>(&npy[header_start]), header_len);
-  if (header.find("'<f4'") == std::string::npos ||
-      header.find("'fortran_order': False") == std::string::npos)
-  {
-    throw std::runtime_error("expected a C-order float32 array, header: " + header);
-  }
-  int rows = 0;
-  int cols = 0;
-  const size_t shape = header.find("'shape': (");
-  if (shape == std::string::npos ||
-      std::sscanf(header.c_str() + shape, "'shape': (%d, %d)", &rows, &cols) != 2)
-  {
-    throw std::runtime_error("expected a 2-D array, header: " + header);
-  }
-  const size_t data = header_start + header_len;
-  if (npy.size() < data + static_cast<size_t>(rows) * cols * 4)
-  {
-    throw std::runtime_error("truncated .npy array");
-  }
-  cv::Mat array(rows, cols, CV_32FC1);
-  std::memcpy(array.data, &npy[data], static_cast<size_t>(rows) * cols * 4);
-  return array;
-}
-
-struct Dataset
-{
-  std::string name;
-  cv::Mat left;
-  cv::Mat right;
-  cv::Mat ground_truth;
-  int num_disparities;
+  int repeats = 7;
+  bool native = true;
+  bool real_only = false;
+  std::string only;         // substring of the dataset names to run
+  std::string save_frames;  // folder to write the simulated frames to (PNG + ground truth)
 };
 
-struct Measured
+// One method of the table: a name and a function filling a CV_32FC1 disparity (-1: none).
+struct Method
 {
-  double time_ms = 0.0;
-  DisparityErrors errors;
+  std::string name;
+  std::function<void(cv::Mat*)> run;
+  bool ours_robotics_default = false;  // the row the targets are checked on
+  bool sgbm_3way = false;
+  bool sgbm = false;
+};
+
+struct Row
+{
+  std::string name;
+  double time_ms = 0.0;  // median CPU time of the thread (one-thread methods)
+  double wall_ms = 0.0;  // median wall-clock time
+  DisparityErrors all;
+  DisparityErrors outside_band;
+  cv::Mat disparity;
 };
 
 double medianOf(std::vector<double> values)
 {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
-// Both methods run alternately, so that the machine's load (shared, noisy) weighs on both
-// alike; each time is the median of kRuns.
-std::pair<Measured, Measured> measurePair(const std::function<void(cv::Mat*)>& ours,
-                                          const std::function<void(cv::Mat*)>& theirs,
-                                          const cv::Mat& ground_truth)
+// CPU time of the calling thread: on the shared machine the time the process waits for a core
+// is not the method's (the cost of sharing the core's caches still is).
+double threadCpuMs()
 {
-  std::vector<double> times[2];
-  cv::Mat disparity[2];
-  const std::function<void(cv::Mat*)>* methods[2] = {&ours, &theirs};
-  for (int i = 0; i < kRuns; ++i)
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+std::vector<Row> measure(const std::vector<Method>& methods, const StereoDataset& data, int repeats)
+{
+  std::vector<std::vector<double>> times(methods.size());
+  std::vector<std::vector<double>> walls(methods.size());
+  std::vector<cv::Mat> disparity(methods.size());
+  // One untimed round first: buffers, page faults, the matcher's workspace.
+  for (size_t m = 0; m < methods.size(); ++m)
   {
-    for (int m = 0; m < 2; ++m)
+    methods[m].run(&disparity[m]);
+  }
+  for (int i = 0; i < repeats; ++i)
+  {
+    for (size_t m = 0; m < methods.size(); ++m)
     {
+      const double cpu_start = threadCpuMs();
       const auto start = std::chrono::steady_clock::now();
-      (*methods[m])(&disparity[m]);
-      times[m].push_back(
+      methods[m].run(&disparity[m]);
+      walls[m].push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
               .count());
+      times[m].push_back(threadCpuMs() - cpu_start);
     }
   }
-  std::pair<Measured, Measured> result;
-  result.first.time_ms = medianOf(times[0]);
-  result.first.errors = evaluateDisparity(disparity[0], ground_truth);
-  result.second.time_ms = medianOf(times[1]);
-  result.second.errors = evaluateDisparity(disparity[1], ground_truth);
-  return result;
+  std::vector<Row> rows;
+  for (size_t m = 0; m < methods.size(); ++m)
+  {
+    Row row;
+    row.name = methods[m].name;
+    row.time_ms = medianOf(times[m]);
+    row.wall_ms = medianOf(walls[m]);
+    row.all = evaluateDisparity(disparity[m], data.ground_truth);
+    row.outside_band =
+        evaluateDisparity(disparity[m], data.ground_truth, cv::Mat(), data.num_disparities);
+    row.disparity = disparity[m];
+    rows.push_back(row);
+  }
+  return rows;
 }
 
-cv::Ptr<cv::StereoSGBM> makeSgbm(int num_disparities)
+// OpenCV's documented recommendation for P1 / P2 (8 and 32 x channels x block area).
+cv::Ptr<cv::StereoSGBM> makeSgbm(int num_disparities, int mode)
 {
-  // OpenCV's documented recommendation for P1 / P2 (8 and 32 x channels x block area).
   const int block = 5;
   return cv::StereoSGBM::create(0, num_disparities, block, 8 * block * block, 32 * block * block, 1,
-                                63, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
+                                63, 10, 100, 2, mode);
 }
 
-void printSgbmParameters(const cv::Ptr<cv::StereoSGBM>& sgbm)
+cv::Ptr<cv::StereoBM> makeBm(int num_disparities)
 {
+  cv::Ptr<cv::StereoBM> bm = cv::StereoBM::create(num_disparities, 9);
+  bm->setPreFilterCap(31);
+  bm->setTextureThreshold(10);
+  bm->setUniquenessRatio(15);
+  bm->setSpeckleWindowSize(100);
+  bm->setSpeckleRange(2);
+  bm->setDisp12MaxDiff(1);
+  return bm;
+}
+
+// OpenCV's fixed point (4 fractional bits, invalid below minDisparity) to ours. Timed with the
+// method: a user of its output needs the conversion too.
+void fromFixedPoint(const cv::Mat& fixed_point, cv::Mat* disparity)
+{
+  fixed_point.convertTo(*disparity, CV_32F, 1.0 / 16.0);
+  disparity->setTo(surface_teleop::vision::kInvalidDisparity, fixed_point < 0);
+}
+
+void printParameters()
+{
+  const cv::Ptr<cv::StereoSGBM> sgbm = makeSgbm(64, cv::StereoSGBM::MODE_SGBM_3WAY);
   std::printf(
-      "StereoSGBM: mode=MODE_SGBM_3WAY threads=%d minDisparity=%d numDisparities=%d "
+      "StereoSGBM (MODE_SGBM and MODE_SGBM_3WAY): minDisparity=0 numDisparities=<dataset> "
       "blockSize=%d P1=%d P2=%d disp12MaxDiff=%d preFilterCap=%d uniquenessRatio=%d "
       "speckleWindowSize=%d speckleRange=%d\n",
-      cv::getNumThreads(), sgbm->getMinDisparity(), sgbm->getNumDisparities(), sgbm->getBlockSize(),
-      sgbm->getP1(), sgbm->getP2(), sgbm->getDisp12MaxDiff(), sgbm->getPreFilterCap(),
-      sgbm->getUniquenessRatio(), sgbm->getSpeckleWindowSize(), sgbm->getSpeckleRange());
+      sgbm->getBlockSize(), sgbm->getP1(), sgbm->getP2(), sgbm->getDisp12MaxDiff(),
+      sgbm->getPreFilterCap(), sgbm->getUniquenessRatio(), sgbm->getSpeckleWindowSize(),
+      sgbm->getSpeckleRange());
+  const cv::Ptr<cv::StereoBM> bm = makeBm(64);
+  std::printf(
+      "StereoBM: numDisparities=<dataset> blockSize=%d preFilterCap=%d textureThreshold=%d "
+      "uniquenessRatio=%d speckleWindowSize=%d speckleRange=%d disp12MaxDiff=%d\n",
+      bm->getBlockSize(), bm->getPreFilterCap(), bm->getTextureThreshold(),
+      bm->getUniquenessRatio(), bm->getSpeckleWindowSize(), bm->getSpeckleRange(),
+      bm->getDisp12MaxDiff());
+  std::printf("OpenCV %s, cv::getNumThreads() = %d\n", CV_VERSION, cv::getNumThreads());
 }
 
-void sgbmDisparity(const cv::Ptr<cv::StereoSGBM>& sgbm, const cv::Mat& left, const cv::Mat& right,
-                   cv::Mat* fixed_point, cv::Mat* disparity)
+void printHeader()
 {
-  sgbm->compute(left, right, *fixed_point);
-  // Fixed point with 4 fractional bits; invalid pixels are below minDisparity. The conversion
-  // is timed with SGBM, as a user of its output needs it too.
-  fixed_point->convertTo(*disparity, CV_32F, 1.0 / 16.0);
-  disparity->setTo(surface_teleop::vision::kInvalidDisparity, *fixed_point < 0);
+  std::printf("%-24s %-34s %7s %7s %6s | %6s %6s %6s %6s %5s | %6s %6s %6s %6s\n", "dataset",
+              "method", "cpu_ms", "wall_ms", "ratio", "dens%", "bad1%", "bad2%", "b2est%", "mae",
+              "dens%", "bad1%", "bad2%", "b2est%");
+  std::printf("%-24s %-34s %7s %7s %6s | %-34s | %-27s\n", "", "", "", "", "",
+              "all valid ground-truth pixels", "outside the band x < ndisp");
 }
 
-void printRow(const std::string& dataset, const std::string& method, const Measured& m)
+// ratio: the row's time over `reference_ms`, CPU times unless on_wall.
+void printRow(const std::string& dataset, const Row& row, double reference_ms, bool on_wall = false)
 {
-  std::printf("%-22s %-26s %9.1f %8.1f %8.1f %8.1f %8.2f\n", dataset.c_str(), method.c_str(),
-              m.time_ms, 100.0 * m.errors.density, 100.0 * m.errors.bad1, 100.0 * m.errors.bad2,
-              m.errors.mean_abs_error_px);
+  const DisparityErrors& a = row.all;
+  const DisparityErrors& b = row.outside_band;
+  std::printf(
+      "%-24s %-34s %7.1f %7.1f %5.2fx | %6.1f %6.1f %6.1f %6.2f %5.2f | %6.1f %6.1f %6.1f "
+      "%6.2f\n",
+      dataset.c_str(), row.name.c_str(), row.time_ms, row.wall_ms,
+      (on_wall ? row.wall_ms : row.time_ms) / reference_ms, 100 * a.density, 100 * a.bad1,
+      100 * a.bad2, 100 * a.bad2_estimated, a.mean_abs_error_px, 100 * b.density, 100 * b.bad1,
+      100 * b.bad2, 100 * b.bad2_estimated);
+  std::fflush(stdout);
 }
 
-void runDataset(const Dataset& data, ElasPreset preset, const std::string& preset_name)
+// The two builds of our matcher side by side: the share of pixels whose disparity is the same
+// float (an invalid pixel is the same as another invalid one).
+void printIdentical(const std::string& dataset, const std::vector<Method>& methods,
+                    const std::vector<Row>& rows)
 {
-  ElasConfig config = ElasConfig::fromPreset(preset);
-  config.disp_max_px = data.num_disparities - 1;
-  ElasMatcher matcher(config);
-  const cv::Ptr<cv::StereoSGBM> sgbm = makeSgbm(data.num_disparities);
-  cv::Mat fixed_point;
-  const auto [ours, theirs] =
-      measurePair([&](cv::Mat* d) { matcher.match(data.left, data.right, d); },
-                  [&](cv::Mat* d) { sgbmDisparity(sgbm, data.left, data.right, &fixed_point, d); },
-                  data.ground_truth);
-  printRow(data.name, "ours (" + preset_name + ")", ours);
-  printRow(data.name, "OpenCV StereoSGBM 3-way", theirs);
-  std::printf("%-22s %-26s %8.2fx %8s %7.2fx %7.2fx\n", data.name.c_str(), "ratio ours / SGBM",
-              ours.time_ms / theirs.time_ms, "", ours.errors.bad1 / theirs.errors.bad1,
-              ours.errors.bad2 / theirs.errors.bad2);
-}
-
-bool loadMotorcycle(Dataset* data)
-{
-  const std::string dir = kSkimageData;
-  data->name = "Motorcycle 741x500";
-  data->left = cv::imread(dir + "/motorcycle_left.png", cv::IMREAD_GRAYSCALE);
-  data->right = cv::imread(dir + "/motorcycle_right.png", cv::IMREAD_GRAYSCALE);
-  if (data->left.empty() || data->right.empty())
+  std::string line;
+  for (size_t a = 0; a < rows.size(); ++a)
   {
-    std::printf(
-        "Motorcycle: %s/motorcycle_{left,right}.png not found: apt-get install "
-        "python3-skimage\n",
-        dir.c_str());
-    return false;
+    const size_t comma = methods[a].name.find(", default");
+    if (comma == std::string::npos)
+    {
+      continue;
+    }
+    const std::string preset = methods[a].name.substr(0, comma);
+    for (size_t b = 0; b < rows.size(); ++b)
+    {
+      if (methods[b].name.rfind(preset + ", native", 0) != 0)
+      {
+        continue;
+      }
+      const cv::Mat& x = rows[a].disparity;
+      const cv::Mat& y = rows[b].disparity;
+      size_t same = 0;
+      for (int v = 0; v < x.rows; ++v)
+      {
+        for (int u = 0; u < x.cols; ++u)
+        {
+          const float p = x.at<float>(v, u);
+          const float q = y.at<float>(v, u);
+          same += p == q || (p < 0.0f && q < 0.0f);
+        }
+      }
+      char part[96];
+      std::snprintf(part, sizeof(part), "  %s %.2f %%", preset.c_str(),
+                    100.0 * same / static_cast<double>(x.total()));
+      line += part;
+    }
   }
-  // Ground truth: invalid pixels are inf, which evaluateDisparity skips.
-  data->ground_truth = parseNpyFloat2d(readFirstNpzMember(dir + "/motorcycle_disp.npz"));
-  if (data->ground_truth.size() != data->left.size())
+  if (!line.empty())
   {
-    throw std::runtime_error("Motorcycle ground truth and images differ in size");
+    std::printf("%-24s identical pixels, default vs native build:%s\n", dataset.c_str(),
+                line.c_str());
   }
-  data->num_disparities = 64;  // ground truth spans 7.2 .. 59.9 px
-  return true;
 }
 
-std::vector<Dataset> syntheticDatasets()
+// The issue's targets for the robotics preset, default build, one thread, against the SGBMs of
+// the same run.
+struct TargetCheck
+{
+  std::string dataset;
+  bool time_ok, density_ok, bad2_est_ok, bad2_all_ok;
+  double time_ratio, wall_ratio, density, sgbm_density, bad2_est, sgbm_bad2_est, bad2_ratio;
+};
+
+std::vector<StereoDataset> syntheticDatasets()
 {
   using surface_teleop::vision::renderSyntheticPair;
   using surface_teleop::vision::StereoCameraConfig;
@@ -268,7 +271,7 @@ std::vector<Dataset> syntheticDatasets()
   // stereo_depth node's range (disparities 0..95, depths from 0.76 m).
   constexpr int kNodeDisparities = 96;
   const StereoCameraConfig camera;
-  std::vector<Dataset> sets;
+  std::vector<StereoDataset> sets;
 
   SyntheticSceneConfig wall = surface_teleop::vision::wallAndBoxScene(camera, 4.0, 0.5, 1.6);
   wall.noise_stddev = 2.0;
@@ -312,7 +315,7 @@ std::vector<Dataset> syntheticDatasets()
 
 // Frames of the simulator's warehouse (the on-board camera's view during the three missions),
 // with the simulator's sensor effects; ground truth from its depth: d = fx B / Z.
-std::vector<Dataset> warehouseDatasets()
+std::vector<StereoDataset> warehouseDatasets()
 {
   using namespace surface_teleop::sim;
   StereoRenderer::Config config;  // the camera block of config/m100_sim.yaml
@@ -331,7 +334,7 @@ std::vector<Dataset> warehouseDatasets()
   const View views[] = {{"warehouse pillar", "cylinder", -4.5, 0.0, 3.0, 0.0},
                         {"warehouse mezzanine", "plane", 2.0, 0.0, 2.5, M_PI / 2},
                         {"warehouse wagon side", "tunnel", 0.0, -3.4, 1.8, M_PI / 2}};
-  std::vector<Dataset> sets;
+  std::vector<StereoDataset> sets;
   for (const View& v : views)
   {
     auto scene = std::make_shared<const Scene>(loadScene(scene_file, v.mission));
@@ -350,42 +353,353 @@ std::vector<Dataset> warehouseDatasets()
                                         ? static_cast<float>(fb / z)
                                         : std::numeric_limits<float>::infinity();
       }
-    sets.push_back({v.name, frame.left, frame.right, disparity, 96});
+    // The search range covers the ground truth, as on the real pairs: the wagon's side is as
+    // close as 0.58 m (124 px), nearer than the node's 96 disparities reach (0.76 m).
+    double max_d = 0.0;
+    cv::minMaxLoc(disparity, nullptr, &max_d, nullptr, nullptr, disparity < 1e6f);
+    const int num_disparities = std::max(96, (static_cast<int>(max_d) + 1 + 15) / 16 * 16);
+    sets.push_back({v.name, frame.left, frame.right, disparity, num_disparities});
   }
   return sets;
 }
 
+std::vector<Method> methodsFor(
+    const StereoDataset& data, const Options& options,
+    const std::vector<std::pair<std::string, depth_bench::ElasBuild>>& builds,
+    std::vector<std::unique_ptr<depth_bench::ElasRunner>>* keep)
+{
+  std::vector<Method> methods;
+  const int nd = data.num_disparities;
+  for (const char* preset : {"robotics", "middlebury"})
+  {
+    for (const auto& [build_name, build] : builds)
+    {
+      keep->push_back(build.make(preset, nd, 1));
+      depth_bench::ElasRunner* runner = keep->back().get();
+      Method m;
+      m.name = std::string("ours ") + preset + ", " + build_name + " " + build.simd_path;
+      m.run = [runner, &data](cv::Mat* d) { runner->match(data.left, data.right, d); };
+      m.ours_robotics_default = std::string(preset) == "robotics" && build_name == "default";
+      methods.push_back(std::move(m));
+    }
+  }
+  struct OpenCvState
+  {
+    cv::Ptr<cv::StereoMatcher> matcher;
+    cv::Mat fixed_point;
+  };
+  auto opencv = [&](const std::string& name, cv::Ptr<cv::StereoMatcher> matcher)
+  {
+    auto state = std::make_shared<OpenCvState>();
+    state->matcher = matcher;
+    Method m;
+    m.name = name;
+    m.run = [state, &data](cv::Mat* d)
+    {
+      state->matcher->compute(data.left, data.right, state->fixed_point);
+      fromFixedPoint(state->fixed_point, d);
+    };
+    return m;
+  };
+  methods.push_back(opencv("OpenCV StereoSGBM", makeSgbm(nd, cv::StereoSGBM::MODE_SGBM)));
+  methods.back().sgbm = true;
+  methods.push_back(
+      opencv("OpenCV StereoSGBM 3-way", makeSgbm(nd, cv::StereoSGBM::MODE_SGBM_3WAY)));
+  methods.back().sgbm_3way = true;
+  methods.push_back(opencv("OpenCV StereoBM", makeBm(nd)));
+  (void)options;
+  return methods;
+}
+
+TargetCheck checkTargets(const std::string& dataset, const std::vector<Method>& methods,
+                         const std::vector<Row>& rows)
+{
+  const Row* ours = nullptr;
+  const Row* sgbm3 = nullptr;
+  const Row* sgbm = nullptr;
+  for (size_t i = 0; i < methods.size(); ++i)
+  {
+    ours = methods[i].ours_robotics_default ? &rows[i] : ours;
+    sgbm3 = methods[i].sgbm_3way ? &rows[i] : sgbm3;
+    sgbm = methods[i].sgbm ? &rows[i] : sgbm;
+  }
+  // Against the better of the two SGBM modes for each figure.
+  const double best_density = std::max(sgbm->all.density, sgbm3->all.density);
+  const double best_bad2_est = std::min(sgbm->all.bad2_estimated, sgbm3->all.bad2_estimated);
+  const double best_bad2 = std::min(sgbm->all.bad2, sgbm3->all.bad2);
+  TargetCheck t;
+  t.dataset = dataset;
+  t.time_ratio = ours->time_ms / sgbm3->time_ms;
+  t.wall_ratio = ours->wall_ms / sgbm3->wall_ms;
+  t.density = ours->all.density;
+  t.sgbm_density = best_density;
+  t.bad2_est = ours->all.bad2_estimated;
+  t.sgbm_bad2_est = best_bad2_est;
+  t.bad2_ratio = ours->all.bad2 / best_bad2;
+  t.time_ok = t.time_ratio <= 0.7;
+  t.density_ok = t.density >= best_density;
+  t.bad2_est_ok = t.bad2_est <= best_bad2_est;
+  t.bad2_all_ok = t.bad2_ratio <= 0.7;
+  return t;
+}
+
+void printTargets(const std::vector<TargetCheck>& checks)
+{
+  std::printf(
+      "\nTargets, ours robotics default build, one thread, against SGBM of the same run "
+      "(time: 3-way's, judged on CPU time, wall-clock in brackets; the scores: the better of "
+      "MODE_SGBM and MODE_SGBM_3WAY):\n");
+  std::printf("%-24s %-22s %-22s %-22s %-18s\n", "dataset", "cpu (wall) <= 0.7x 3way",
+              "density >= SGBM", "bad2 est <= SGBM", "bad2 <= 0.7x SGBM");
+  int failed = 0;
+  for (const TargetCheck& t : checks)
+  {
+    char a[64], b[64], c[64], d[64];
+    std::snprintf(a, sizeof(a), "%.2fx (%.2fx) %s", t.time_ratio, t.wall_ratio,
+                  t.time_ok ? "ok" : "MISSED");
+    std::snprintf(b, sizeof(b), "%.1f/%.1f %s", 100 * t.density, 100 * t.sgbm_density,
+                  t.density_ok ? "ok" : "MISSED");
+    std::snprintf(c, sizeof(c), "%.2f/%.2f %s", 100 * t.bad2_est, 100 * t.sgbm_bad2_est,
+                  t.bad2_est_ok ? "ok" : "MISSED");
+    std::snprintf(d, sizeof(d), "%.2fx %s", t.bad2_ratio, t.bad2_all_ok ? "ok" : "MISSED");
+    std::printf("%-24s %-22s %-22s %-22s %-18s\n", t.dataset.c_str(), a, b, c, d);
+    failed += !t.time_ok + !t.density_ok + !t.bad2_est_ok + !t.bad2_all_ok;
+  }
+  std::printf("%d of %zu target figures missed\n", failed, 4 * checks.size());
+}
+
+// The robotics preset before issue 12 (confident pixels only: no border support, untextured
+// pixels not matched, gaps up to 3 px filled, nothing checked), for the before / after table.
+ElasConfig roboticsBeforeIssue12()
+{
+  ElasConfig c = ElasConfig::fromPreset(ElasPreset::kRobotics);
+  c.candidate_step_px = 6;
+  c.support_ratio = 0.85;
+  c.add_border_support = false;
+  c.gamma = 3.0;
+  c.sradius_px = 2;
+  c.match_texture = 1;
+  c.ipol_gap_width_px = 3;
+  c.fill_check_cost = 0;
+  return c;
+}
+
+// Textureless areas (the wagon's bland panels): the robotics preset before (confident pixels
+// only) and after (everything filled, then the filled pixels checked against the images).
+void runBeforeAfter(const std::vector<StereoDataset>& sets, int repeats)
+{
+  std::printf(
+      "\nRobotics preset before and after issue 12 (default build, one thread; ratio: CPU time "
+      "relative to before)\n");
+  printHeader();
+  for (const StereoDataset& data : sets)
+  {
+    ElasConfig before = roboticsBeforeIssue12();
+    before.disp_max_px = data.num_disparities - 1;
+    ElasConfig after = ElasConfig::fromPreset(ElasPreset::kRobotics);
+    after.disp_max_px = data.num_disparities - 1;
+    ElasMatcher m_before(before);
+    ElasMatcher m_after(after);
+    std::vector<Method> methods(2);
+    methods[0].name = "robotics before (confident only)";
+    methods[0].run = [&](cv::Mat* d) { m_before.match(data.left, data.right, d); };
+    methods[1].name = "robotics after (filled + checked)";
+    methods[1].run = [&](cv::Mat* d) { m_after.match(data.left, data.right, d); };
+    const std::vector<Row> rows = measure(methods, data, repeats);
+    for (const Row& row : rows)
+    {
+      printRow(data.name, row, rows[0].time_ms);
+    }
+  }
+}
+
+// Optional multi-threaded mode: the robotics preset at 1 and 2 threads (default build).
+void runThreadScaling(const std::vector<StereoDataset>& sets, int repeats)
+{
+  std::printf(
+      "\nThreads (robotics preset, default build): time at 1 and 2 threads; ratio: wall-clock "
+      "time relative to 1 thread (the CPU time column is the calling thread's only)\n");
+  printHeader();
+  for (const StereoDataset& data : sets)
+  {
+    std::vector<std::unique_ptr<ElasMatcher>> matchers;
+    std::vector<Method> methods;
+    for (int threads : {1, 2})
+    {
+      ElasConfig config = ElasConfig::fromPreset(ElasPreset::kRobotics);
+      config.disp_max_px = data.num_disparities - 1;
+      config.threads = threads;
+      matchers.push_back(std::make_unique<ElasMatcher>(config));
+      ElasMatcher* m = matchers.back().get();
+      methods.push_back({"robotics, " + std::to_string(threads) + " thread(s)",
+                         [m, &data](cv::Mat* d) { m->match(data.left, data.right, d); }});
+    }
+    const std::vector<Row> rows = measure(methods, data, repeats);
+    for (const Row& row : rows)
+    {
+      printRow(data.name, row, rows[0].wall_ms, true);
+    }
+  }
+}
+
+void saveFrame(const std::string& directory, const StereoDataset& data)
+{
+  std::string stem = data.name;
+  std::replace(stem.begin(), stem.end(), ' ', '_');
+  stem = directory + "/" + stem;
+  cv::imwrite(stem + "_left.png", data.left);
+  cv::imwrite(stem + "_right.png", data.right);
+  cv::FileStorage file(stem + "_disparity.yml.gz", cv::FileStorage::WRITE);
+  file << "disparity" << data.ground_truth;
+}
+
+bool parseOptions(int argc, char** argv, Options* options)
+{
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string arg = argv[i];
+    if (arg == "--repeats" && i + 1 < argc)
+    {
+      options->repeats = std::max(1, std::atoi(argv[++i]));
+    }
+    else if (arg == "--no-native")
+    {
+      options->native = false;
+    }
+    else if (arg == "--real-only")
+    {
+      options->real_only = true;
+    }
+    else if (arg == "--only" && i + 1 < argc)
+    {
+      options->only = argv[++i];
+    }
+    else if (arg == "--save-frames" && i + 1 < argc)
+    {
+      options->save_frames = argv[++i];
+    }
+    else
+    {
+      std::printf(
+          "usage: bench_depth [--repeats N (7)] [--no-native] [--real-only] [--only NAME]\n"
+          "                   [--save-frames DIR]\n"
+          "  --no-native: time the default build only; --real-only: no simulated frames;\n"
+          "  --only: datasets whose name contains NAME; --save-frames: write the simulated\n"
+          "  frames to DIR (<name>_left.png, _right.png, _disparity.yml.gz). Aloe is read from\n"
+          "  $SURFACE_TELEOP_ALOE_DIR or <source>/.ws/data/aloe (scripts/fetch_aloe.sh).\n");
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
-int main()
+int main(int argc, char** argv)
 {
+  Options options;
+  if (!parseOptions(argc, argv, &options))
+  {
+    return 2;
+  }
   cv::setNumThreads(1);
   std::printf(
-      "bench_depth: median of %d runs per pair, one thread. bad-N: share of ground-truth "
-      "pixels off by > N px or without disparity.\n",
-      kRuns);
-  // numDisparities follows the dataset (64 on Motorcycle, 96 on the synthetic frames); the
-  // other parameters are the same everywhere.
-  printSgbmParameters(makeSgbm(64));
-  printSgbmParameters(makeSgbm(96));
-  std::printf("%-22s %-26s %9s %8s %8s %8s %8s\n", "dataset", "method", "time_ms", "dens_%",
-              "bad1_%", "bad2_%", "mae_px");
+      "bench_depth: one thread on every side; each method once per round, %d rounds after an "
+      "untimed one, median CPU time of the thread and median wall-clock time; ratio: CPU time "
+      "over SGBM 3-way's. Scores over valid ground-truth pixels (Middlebury): bad-N "
+      "counts a missing pixel as bad, b2est is bad-2 over the estimated pixels only.\n",
+      options.repeats);
+  printParameters();
+  std::vector<std::pair<std::string, depth_bench::ElasBuild>> builds = {
+      {"default", depth_bench::defaultElasBuild()}};
+  if (options.native)
+  {
+    builds.push_back({"native", depth_bench::nativeElasBuild()});
+  }
+  for (const auto& [name, build] : builds)
+  {
+    std::printf("ours, %s build: %s, vector path %s\n", name.c_str(), build.flags, build.simd_path);
+  }
   try
   {
-    Dataset motorcycle;
-    if (loadMotorcycle(&motorcycle))
+    std::vector<StereoDataset> sets;
+    std::string why;
+    for (int factor : {1, 2})
     {
-      runDataset(motorcycle, ElasPreset::kMiddlebury, "middlebury");
-      runDataset(motorcycle, ElasPreset::kRobotics, "robotics");
+      StereoDataset data;
+      if (surface_teleop::vision::loadMotorcycle(surface_teleop::vision::skimageDataDirectory(),
+                                                 factor, &data, &why))
+      {
+        sets.push_back(data);
+      }
+      else
+      {
+        std::printf("skipped: %s\n", why.c_str());
+      }
+      if (surface_teleop::vision::loadAloe(surface_teleop::vision::aloeDataDirectory(), factor,
+                                           &data, &why))
+      {
+        sets.push_back(data);
+      }
+      else
+      {
+        std::printf("skipped: %s\n", why.c_str());
+      }
     }
-    std::vector<Dataset> frames = syntheticDatasets();
-    for (Dataset& data : warehouseDatasets())
-      frames.push_back(std::move(data));
-    for (const Dataset& data : frames)
+    const size_t real = sets.size();
+    if (!options.real_only)
     {
-      runDataset(data, ElasPreset::kRobotics, "robotics");
-      runDataset(data, ElasPreset::kMiddlebury, "middlebury");
+      for (StereoDataset& data : warehouseDatasets())
+      {
+        if (!options.save_frames.empty())
+        {
+          saveFrame(options.save_frames, data);
+        }
+        sets.push_back(std::move(data));
+      }
+      for (StereoDataset& data : syntheticDatasets())
+      {
+        sets.push_back(std::move(data));
+      }
     }
+    if (!options.only.empty())
+    {
+      sets.erase(std::remove_if(sets.begin(), sets.end(),
+                                [&](const StereoDataset& d)
+                                { return d.name.find(options.only) == std::string::npos; }),
+                 sets.end());
+    }
+    for (const StereoDataset& data : sets)
+    {
+      std::printf("%s: numDisparities %d\n", data.name.c_str(), data.num_disparities);
+    }
+    printHeader();
+    std::vector<TargetCheck> checks;
+    for (size_t i = 0; i < sets.size(); ++i)
+    {
+      const StereoDataset& data = sets[i];
+      std::vector<std::unique_ptr<depth_bench::ElasRunner>> keep;
+      const std::vector<Method> methods = methodsFor(data, options, builds, &keep);
+      const std::vector<Row> rows = measure(methods, data, options.repeats);
+      double sgbm3_ms = 1.0;
+      for (size_t m = 0; m < methods.size(); ++m)
+      {
+        sgbm3_ms = methods[m].sgbm_3way ? rows[m].time_ms : sgbm3_ms;
+      }
+      for (const Row& row : rows)
+      {
+        printRow(data.name, row, sgbm3_ms);
+      }
+      printIdentical(data.name, methods, rows);
+      if (data.name.rfind("synthetic", 0) != 0)
+      {
+        checks.push_back(checkTargets(data.name, methods, rows));
+      }
+    }
+    (void)real;
+    printTargets(checks);
+    runBeforeAfter(sets, options.repeats);
+    runThreadScaling(sets, options.repeats);
   }
   catch (const std::exception& e)
   {

@@ -77,6 +77,10 @@ StereoDepthParams readStereoDepthParams(const ParamReader& params)
   params.read("filter_median", &m.filter_median);
   params.read("filter_adaptive_mean", &m.filter_adaptive_mean);
   params.read("adaptive_mean_intensity_threshold", &m.adaptive_mean_intensity_threshold);
+  params.read("ipol_fill_occlusions", &m.ipol_fill_occlusions);
+  params.read("ipol_fill_border", &m.ipol_fill_border);
+  params.read("fill_check_cost", &m.fill_check_cost);
+  params.read("threads", &m.threads);
   const std::string why = vision::validate(m);
   if (!why.empty())
   {

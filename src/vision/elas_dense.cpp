@@ -21,6 +21,8 @@ namespace surface_teleop
 {
 namespace vision
 {
+inline namespace SURFACE_TELEOP_ELAS_BUILD
+{
 namespace elas
 {
 namespace
@@ -402,16 +404,13 @@ void bestOfChunk(const RowContext& c, int u0, uint32_t* best_out, WindowEnergies
 template <bool kReferenceIsLeft>
 void matchDenseImpl(const DescriptorImage& reference, const DescriptorImage& partner,
                     const cv::Mat& prior, const CandidateGrid& grid, const ElasConfig& config,
-                    cv::Mat* disparity)
+                    const std::vector<int>& penalty, int v_begin, int v_end, cv::Mat* disparity)
 {
   const int width = reference.width;
-  const int height = reference.height;
-  const std::vector<int> penalty = priorPenalty(config);
   std::vector<uint32_t> best(reference.stride);
   std::vector<int16_t> merged;
 
-  disparity->create(height, width, CV_32F);
-  for (int v = 0; v < height; ++v)
+  for (int v = v_begin; v < v_end; ++v)
   {
     const RowContext c{&reference,
                        &partner,
@@ -459,18 +458,31 @@ void matchDenseImpl(const DescriptorImage& reference, const DescriptorImage& par
 
 void matchDense(const DescriptorImage& reference, const DescriptorImage& partner,
                 bool reference_is_left, const cv::Mat& prior, const CandidateGrid& grid,
-                const ElasConfig& config, cv::Mat* disparity)
+                const ElasConfig& config, int threads, cv::Mat* disparity)
 {
-  if (reference_is_left)
-  {
-    matchDenseImpl<true>(reference, partner, prior, grid, config, disparity);
-  }
-  else
-  {
-    matchDenseImpl<false>(reference, partner, prior, grid, config, disparity);
-  }
+  const int height = reference.height;
+  disparity->create(height, reference.width, CV_32F);
+  const std::vector<int> penalty = priorPenalty(config);
+  const int bands = std::max(1, std::min(threads, height));
+  parallelTasks(threads, bands,
+                [&](int band)
+                {
+                  const int v_begin = height * band / bands;
+                  const int v_end = height * (band + 1) / bands;
+                  if (reference_is_left)
+                  {
+                    matchDenseImpl<true>(reference, partner, prior, grid, config, penalty, v_begin,
+                                         v_end, disparity);
+                  }
+                  else
+                  {
+                    matchDenseImpl<false>(reference, partner, prior, grid, config, penalty, v_begin,
+                                          v_end, disparity);
+                  }
+                });
 }
 
 }  // namespace elas
+}  // namespace SURFACE_TELEOP_ELAS_BUILD
 }  // namespace vision
 }  // namespace surface_teleop

@@ -10,6 +10,8 @@ namespace surface_teleop
 {
 namespace vision
 {
+inline namespace SURFACE_TELEOP_ELAS_BUILD
+{
 namespace elas
 {
 namespace
@@ -162,5 +164,6 @@ void computeDescriptors(const cv::Mat& image, int pad_px, Workspace* ws, Descrip
 }
 
 }  // namespace elas
+}  // namespace SURFACE_TELEOP_ELAS_BUILD
 }  // namespace vision
 }  // namespace surface_teleop

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -19,6 +20,8 @@
 namespace surface_teleop
 {
 namespace vision
+{
+inline namespace SURFACE_TELEOP_ELAS_BUILD
 {
 namespace elas
 {
@@ -70,6 +73,10 @@ struct Workspace
   std::vector<float> line_sum;
   std::vector<float> line_weights;
 };
+
+// Runs task(i) for i in [0, tasks) on up to `threads` threads (the calling one included) and
+// returns when all are done. Tasks must not share outputs.
+void parallelTasks(int threads, int tasks, const std::function<void(int)>& task);
 
 // Descriptors of a CV_8UC1 image, with pad_px descriptors of padding on each side of a row;
 // reuses the buffers of *out when the size matches.
@@ -140,9 +147,10 @@ inline void descriptorDistances(const uint8_t* reference, const uint8_t* run, in
 
 // Sec. 3.1: unique, textured, left-right consistent support points on the candidate grid,
 // after the removal of inconsistent and redundant ones. Disparities are sub-pixel.
+// Candidate rows are matched in `threads` bands in parallel (same result).
 std::vector<SupportPoint> computeSupportPoints(const DescriptorImage& left,
                                                const DescriptorImage& right,
-                                               const ElasConfig& config);
+                                               const ElasConfig& config, int threads = 1);
 
 // Adds points on the image border, each copying the disparity of the nearest support point
 // on its row (left/right border) or column band (top/bottom border), and the four corners.
@@ -165,6 +173,13 @@ std::vector<Triangle> triangulate(const std::vector<SupportPoint>& points, cv::S
 void rasterizePrior(const std::vector<SupportPoint>& points, const std::vector<Triangle>& triangles,
                     cv::Size size, cv::Mat* prior);
 
+// Pixels given a disparity by the filling steps (not set in `matched`) keep it only when
+// their partner at that disparity (+-1) is in the image and looks alike: descriptor distance
+// <= max_cost. A filled pixel on a textureless surface passes; one whose partner shows something
+// else (a half-occlusion filled with the background, a hole filled across) does not.
+void checkFilledPixels(const DescriptorImage& left, const DescriptorImage& right,
+                       const cv::Mat& matched, int max_cost, cv::Mat* disparity);
+
 // Sec. 3.2: candidate disparities per grid cell (sorted), from the support points of the cell
 // and its 8 neighbours.
 struct CandidateGrid
@@ -181,18 +196,28 @@ void buildCandidateGrid(const std::vector<SupportPoint>& points, cv::Size size,
 // Sec. 3.2: MAP disparity of every pixel of `reference` given the prior and the grid.
 // reference_is_left: the partner pixel of (u, v) is (u - d, v) in the right image; else the
 // reference is the right image and the partner is (u + d, v) in the left one.
+// Rows are matched in `threads` bands in parallel (the result does not depend on it).
 void matchDense(const DescriptorImage& reference, const DescriptorImage& partner,
                 bool reference_is_left, const cv::Mat& prior, const CandidateGrid& grid,
-                const ElasConfig& config, cv::Mat* disparity);
+                const ElasConfig& config, int threads, cv::Mat* disparity);
 
 // Post-processing, in place on CV_32FC1 disparity maps.
 void leftRightCheck(const cv::Mat& right, double threshold_px, cv::Mat* left);
 void removeSmallSegments(double similarity_px, int min_size_px, Workspace* ws, cv::Mat* disparity);
-void interpolateGaps(int max_width_px, double discon_threshold_px, cv::Mat* disparity);
+// Gap interpolation along rows then columns (see ElasConfig::ipol_*).
+struct GapFill
+{
+  int max_width_px = 0;
+  double discon_threshold_px = 0.0;
+  bool across_discontinuities = true;  // fill with the background end when the ends disagree
+  bool from_border = true;             // fill runs touching the border with their one end
+};
+void interpolateGaps(const GapFill& fill, cv::Mat* disparity);
 void adaptiveMean(const cv::Mat& image, double intensity_threshold, double discon_threshold_px,
                   Workspace* ws, cv::Mat* disparity);
 void medianFilter(Workspace* ws, cv::Mat* disparity);
 
 }  // namespace elas
+}  // namespace SURFACE_TELEOP_ELAS_BUILD
 }  // namespace vision
 }  // namespace surface_teleop

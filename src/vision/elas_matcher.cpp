@@ -4,29 +4,26 @@
 #include "elas_internal.h"
 
 #include <algorithm>
+#include <atomic>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace surface_teleop
 {
 namespace vision
+{
+inline namespace SURFACE_TELEOP_ELAS_BUILD
 {
 ElasConfig ElasConfig::fromPreset(ElasPreset preset)
 {
   ElasConfig config;  // the defaults are the robotics preset
   if (preset == ElasPreset::kMiddlebury)
   {
-    // Everything gets a disparity: support reaches the borders, untextured pixels are matched
-    // through the prior, every gap is interpolated, and a median replaces the adaptive mean.
-    config.support_ratio = 0.95;
-    // Sparser support: the full interpolation and the median make up for it (on Motorcycle the
-    // error is the same as with 6 px, for a fifth less time).
+    // Every filled pixel is kept, and a median replaces the adaptive mean (on Motorcycle the
+    // median does better once everything is filled); denser support.
+    config.fill_check_cost = 0;
     config.candidate_step_px = 8;
-    config.add_border_support = true;
-    config.gamma = 5.0;
-    config.sradius_px = 3;
-    config.match_texture = 0;
-    config.ipol_gap_width_px = 1 << 20;
     config.filter_adaptive_mean = false;
     config.filter_median = true;
   }
@@ -114,17 +111,66 @@ std::string validate(const ElasConfig& c)
     why << "adaptive_mean_intensity_threshold (" << c.adaptive_mean_intensity_threshold
         << ") must be > 0";
   }
+  else if (c.fill_check_cost < 0 || c.fill_check_cost > 255)
+  {
+    why << "fill_check_cost (" << c.fill_check_cost << ") must be in [0, 255]";
+  }
+  else if (c.threads < 1 || c.threads > 64)
+  {
+    why << "threads (" << c.threads << ") must be in [1, 64]";
+  }
   return why.str();
 }
+
+namespace elas
+{
+void parallelTasks(int threads, int tasks, const std::function<void(int)>& task)
+{
+  const int workers = std::min(threads, tasks) - 1;
+  if (workers <= 0)
+  {
+    for (int i = 0; i < tasks; ++i)
+    {
+      task(i);
+    }
+    return;
+  }
+  // Threads started per call: a few tens of microseconds, against milliseconds of work.
+  std::atomic<int> next{0};
+  auto worker = [&]()
+  {
+    for (int i = next++; i < tasks; i = next++)
+    {
+      task(i);
+    }
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(workers);
+  for (int k = 0; k < workers; ++k)
+  {
+    pool.emplace_back(worker);
+  }
+  worker();
+  for (std::thread& t : pool)
+  {
+    t.join();
+  }
+}
+
+}  // namespace elas
 
 struct ElasMatcher::Impl
 {
   elas::Workspace workspace;
+  elas::Workspace workspace_right;
   elas::DescriptorImage left_descriptors;
   elas::DescriptorImage right_descriptors;
   std::vector<SupportPoint> support;
   cv::Mat prior;
+  cv::Mat prior_right;
+  cv::Mat matched;
   elas::CandidateGrid grid;
+  elas::CandidateGrid grid_right;
   cv::Mat disparity_right;
 };
 
@@ -143,6 +189,19 @@ int ElasMatcher::minImageSize()
 {
   // The support window (descriptor taps +-2 around samples at +-2) plus one candidate.
   return 2 * (elas::kSupportRadius + elas::kDescriptorRadius) + 1;
+}
+
+const char* ElasMatcher::simdPath()
+{
+#if defined(__AVX512BW__)
+  return "AVX-512BW";
+#elif defined(__AVX2__)
+  return "AVX2";
+#elif defined(__SSE2__)
+  return "SSE2";
+#else
+  return "scalar";
+#endif
 }
 
 const std::vector<SupportPoint>& ElasMatcher::supportPoints() const
@@ -191,11 +250,23 @@ void ElasMatcher::match(const cv::Mat& left, const cv::Mat& right, cv::Mat* disp
   Impl& m = *impl_;
   const cv::Size size = left.size();
   const int pad = (config_.disp_max_px + 16) / 16 * 16;
-  elas::computeDescriptors(left, pad, &m.workspace, &m.left_descriptors);
-  elas::computeDescriptors(right, pad, &m.workspace, &m.right_descriptors);
+  const int threads = config_.threads;
+  elas::parallelTasks(threads, 2,
+                      [&](int i)
+                      {
+                        if (i == 0)
+                        {
+                          elas::computeDescriptors(left, pad, &m.workspace, &m.left_descriptors);
+                        }
+                        else
+                        {
+                          elas::computeDescriptors(right, pad, &m.workspace_right,
+                                                   &m.right_descriptors);
+                        }
+                      });
 
   // Sec. 3.1
-  m.support = elas::computeSupportPoints(m.left_descriptors, m.right_descriptors, config_);
+  m.support = elas::computeSupportPoints(m.left_descriptors, m.right_descriptors, config_, threads);
   disparity_out->create(size, CV_32F);
   cv::Mat& disparity = *disparity_out;
   if (m.support.size() < 3)
@@ -211,20 +282,40 @@ void ElasMatcher::match(const cv::Mat& left, const cv::Mat& right, cv::Mat* disp
   }
 
   // Sec. 3.2, for the left image and the right one (needed by the left-right check).
-  elas::rasterizePrior(m.support, elas::triangulate(m.support, size), size, &m.prior);
-  elas::buildCandidateGrid(m.support, size, config_, &m.grid);
-  elas::matchDense(m.left_descriptors, m.right_descriptors, true, m.prior, m.grid, config_,
+  elas::parallelTasks(
+      threads, 2,
+      [&](int i)
+      {
+        const std::vector<SupportPoint>& points = i == 0 ? m.support : right_support;
+        elas::rasterizePrior(points, elas::triangulate(points, size), size,
+                             i == 0 ? &m.prior : &m.prior_right);
+        elas::buildCandidateGrid(points, size, config_, i == 0 ? &m.grid : &m.grid_right);
+      });
+  elas::matchDense(m.left_descriptors, m.right_descriptors, true, m.prior, m.grid, config_, threads,
                    &disparity);
-  elas::rasterizePrior(right_support, elas::triangulate(right_support, size), size, &m.prior);
-  elas::buildCandidateGrid(right_support, size, config_, &m.grid);
-  elas::matchDense(m.right_descriptors, m.left_descriptors, false, m.prior, m.grid, config_,
-                   &m.disparity_right);
+  elas::matchDense(m.right_descriptors, m.left_descriptors, false, m.prior_right, m.grid_right,
+                   config_, threads, &m.disparity_right);
 
   // Post-processing
   elas::leftRightCheck(m.disparity_right, config_.lr_threshold_px, &disparity);
   elas::removeSmallSegments(config_.speckle_sim_threshold_px, config_.speckle_size_px, &m.workspace,
                             &disparity);
-  elas::interpolateGaps(config_.ipol_gap_width_px, config_.discon_threshold_px, &disparity);
+  if (config_.fill_check_cost > 0)
+  {
+    // The pixels the matching itself gave, before anything is filled in.
+    cv::compare(disparity, 0.0f, m.matched, cv::CMP_GE);
+  }
+  elas::GapFill fill;
+  fill.max_width_px = config_.ipol_gap_width_px;
+  fill.discon_threshold_px = config_.discon_threshold_px;
+  fill.across_discontinuities = config_.ipol_fill_occlusions;
+  fill.from_border = config_.ipol_fill_border;
+  elas::interpolateGaps(fill, &disparity);
+  if (config_.fill_check_cost > 0)
+  {
+    elas::checkFilledPixels(m.left_descriptors, m.right_descriptors, m.matched,
+                            config_.fill_check_cost * elas::kDescriptorBytes, &disparity);
+  }
   if (config_.filter_median)
   {
     elas::medianFilter(&m.workspace, &disparity);
@@ -236,5 +327,6 @@ void ElasMatcher::match(const cv::Mat& left, const cv::Mat& right, cv::Mat* disp
   }
 }
 
+}  // namespace SURFACE_TELEOP_ELAS_BUILD
 }  // namespace vision
 }  // namespace surface_teleop

@@ -11,6 +11,8 @@ namespace surface_teleop
 {
 namespace vision
 {
+inline namespace SURFACE_TELEOP_ELAS_BUILD
+{
 namespace elas
 {
 void leftRightCheck(const cv::Mat& right, double threshold_px, cv::Mat* left)
@@ -136,8 +138,9 @@ namespace
 {
 // One line of gap interpolation; `at(i)` is the i-th disparity of the line.
 template <typename At>
-void interpolateLine(int length, int max_width_px, float discon_threshold_px, At at)
+void interpolateLine(int length, const GapFill& fill, At at)
 {
+  const float discon = static_cast<float>(fill.discon_threshold_px);
   int i = 0;
   while (i < length)
   {
@@ -152,7 +155,7 @@ void interpolateLine(int length, int max_width_px, float discon_threshold_px, At
       ++i;
     }
     const int end = i;  // gap is [begin, end)
-    if (end - begin > max_width_px)
+    if (end - begin > fill.max_width_px)
     {
       continue;
     }
@@ -162,7 +165,7 @@ void interpolateLine(int length, int max_width_px, float discon_threshold_px, At
     {
       const float d0 = at(begin - 1);
       const float d1 = at(end);
-      if (std::abs(d1 - d0) <= discon_threshold_px)
+      if (std::abs(d1 - d0) <= discon)
       {
         const float step = (d1 - d0) / static_cast<float>(end - begin + 1);
         for (int k = begin; k < end; ++k)
@@ -170,7 +173,7 @@ void interpolateLine(int length, int max_width_px, float discon_threshold_px, At
           at(k) = d0 + step * static_cast<float>(k - begin + 1);
         }
       }
-      else
+      else if (fill.across_discontinuities)
       {
         // A depth edge: the gap is a half-occlusion, which belongs to the background.
         const float background = std::min(d0, d1);
@@ -180,7 +183,7 @@ void interpolateLine(int length, int max_width_px, float discon_threshold_px, At
         }
       }
     }
-    else if (has_left || has_right)
+    else if ((has_left || has_right) && fill.from_border)
     {
       const float value = has_left ? at(begin - 1) : at(end);
       for (int k = begin; k < end; ++k)
@@ -193,25 +196,22 @@ void interpolateLine(int length, int max_width_px, float discon_threshold_px, At
 
 }  // namespace
 
-void interpolateGaps(int max_width_px, double discon_threshold_px, cv::Mat* disparity)
+void interpolateGaps(const GapFill& fill, cv::Mat* disparity)
 {
-  if (max_width_px <= 0)
+  if (fill.max_width_px <= 0)
   {
     return;
   }
-  const float discon = static_cast<float>(discon_threshold_px);
   for (int v = 0; v < disparity->rows; ++v)
   {
     float* row = disparity->ptr<float>(v);
-    interpolateLine(disparity->cols, max_width_px, discon,
-                    [row](int i) -> float& { return row[i]; });
+    interpolateLine(disparity->cols, fill, [row](int i) -> float& { return row[i]; });
   }
   const size_t step = disparity->step1();
   for (int u = 0; u < disparity->cols; ++u)
   {
     float* col = disparity->ptr<float>() + u;
-    interpolateLine(disparity->rows, max_width_px, discon,
-                    [col, step](int i) -> float& { return col[i * step]; });
+    interpolateLine(disparity->rows, fill, [col, step](int i) -> float& { return col[i * step]; });
   }
 }
 
@@ -221,34 +221,51 @@ constexpr int kMeanRadius = 3;
 
 // One pass of the adaptive mean over a line of n pixels; the neighbour at offset k of pixel
 // i is at index i + k of `d_at` / `i_at` (the caller lays out rows or columns that way).
-// Branch-free over i so that the compiler vectorises it.
-void adaptiveMeanPass(const float* d, const float* intensity, const float* const* d_at,
-                      const float* const* i_at, int n, float inv_threshold, float discon,
-                      float* sum, float* weights, float* out)
+// Branch-free over i with the taps unrolled and the sums in registers, so that the compiler
+// vectorises it over i (8 pixels per AVX2 step). The taps are summed in the order k = 0..6,
+// as a scalar loop would, so the result does not depend on the vector width.
+void adaptiveMeanPass(const float* __restrict d, const float* __restrict intensity,
+                      const float* const* d_at, const float* const* i_at, int n,
+                      float inv_threshold, float discon, float* __restrict out)
 {
-  // The centre has weight 1.
-  std::copy(d, d + n, sum);
-  std::fill(weights, weights + n, 1.0f);
-  for (int k = 0; k < 2 * kMeanRadius + 1; ++k)
-  {
-    if (k == kMeanRadius || d_at[k] == nullptr)
-    {
-      continue;
-    }
-    const float* dk = d_at[k];
-    const float* ik = i_at[k];
-    for (int i = 0; i < n; ++i)
-    {
-      const bool use = dk[i] >= 0.0f && std::abs(dk[i] - d[i]) <= discon;
-      const float w =
-          use ? std::max(0.0f, 1.0f - std::abs(ik[i] - intensity[i]) * inv_threshold) : 0.0f;
-      sum[i] += w * dk[i];
-      weights[i] += w;
-    }
-  }
+  const float* __restrict d0 = d_at[0];
+  const float* __restrict d1 = d_at[1];
+  const float* __restrict d2 = d_at[2];
+  const float* __restrict d4 = d_at[4];
+  const float* __restrict d5 = d_at[5];
+  const float* __restrict d6 = d_at[6];
+  const float* __restrict i0 = i_at[0];
+  const float* __restrict i1 = i_at[1];
+  const float* __restrict i2 = i_at[2];
+  const float* __restrict i4 = i_at[4];
+  const float* __restrict i5 = i_at[5];
+  const float* __restrict i6 = i_at[6];
+  static_assert(kMeanRadius == 3, "the taps are unrolled for a radius of 3");
   for (int i = 0; i < n; ++i)
   {
-    out[i] = d[i] >= 0.0f ? sum[i] / weights[i] : d[i];
+    const float dc = d[i];
+    const float ic = intensity[i];
+    // The centre has weight 1.
+    float sum = dc;
+    float weights = 1.0f;
+    auto tap = [&](float dk, float ik)
+    {
+      const float w_intensity = std::max(0.0f, 1.0f - std::abs(ik - ic) * inv_threshold);
+      // & rather than &&: no branch, which the vectoriser needs.
+      const bool use = (dk >= 0.0f) & (std::abs(dk - dc) <= discon);
+      const float w = use ? w_intensity : 0.0f;
+      sum += w * dk;
+      weights += w;
+    };
+    tap(d0[i], i0[i]);
+    tap(d1[i], i1[i]);
+    tap(d2[i], i2[i]);
+    tap(d4[i], i4[i]);
+    tap(d5[i], i5[i]);
+    tap(d6[i], i6[i]);
+    // weights >= 1: the division is safe to compute unconditionally (no branch).
+    const float mean = sum / weights;
+    out[i] = dc >= 0.0f ? mean : dc;
   }
 }
 
@@ -273,10 +290,6 @@ void adaptiveMean(const cv::Mat& image, double intensity_threshold, double disco
   cv::copyMakeBorder(intensity, i_padded, 0, 0, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
   cv::Mat& horizontal = ws->filtered;
   horizontal.create(height, width, CV_32F);
-  ws->line_sum.resize(width);
-  ws->line_weights.resize(width);
-  float* sum = ws->line_sum.data();
-  float* weights = ws->line_weights.data();
   const float* d_at[2 * kMeanRadius + 1];
   const float* i_at[2 * kMeanRadius + 1];
   for (int v = 0; v < height; ++v)
@@ -286,21 +299,56 @@ void adaptiveMean(const cv::Mat& image, double intensity_threshold, double disco
       d_at[k] = d_padded.ptr<float>(v) + k;
       i_at[k] = i_padded.ptr<float>(v) + k;
     }
-    adaptiveMeanPass(d_at[pad], i_at[pad], d_at, i_at, width, inv_threshold, discon, sum, weights,
+    adaptiveMeanPass(d_at[pad], i_at[pad], d_at, i_at, width, inv_threshold, discon,
                      horizontal.ptr<float>(v));
   }
-  // Vertical pass, a row at a time: the neighbours are whole rows above and below.
+  // Vertical pass, a row at a time: the neighbours are whole rows above and below; rows
+  // beyond the border are invalid (weight 0).
+  std::vector<float>& outside = ws->line_sum;
+  outside.assign(width, kInvalidDisparity);
   for (int v = 0; v < height; ++v)
   {
     for (int k = 0; k <= 2 * kMeanRadius; ++k)
     {
       const int r = v + k - kMeanRadius;
       const bool inside = r >= 0 && r < height;
-      d_at[k] = inside ? horizontal.ptr<float>(r) : nullptr;
-      i_at[k] = inside ? intensity.ptr<float>(r) : nullptr;
+      d_at[k] = inside ? horizontal.ptr<float>(r) : outside.data();
+      i_at[k] = inside ? intensity.ptr<float>(r) : outside.data();
     }
     adaptiveMeanPass(horizontal.ptr<float>(v), intensity.ptr<float>(v), d_at, i_at, width,
-                     inv_threshold, discon, sum, weights, disparity->ptr<float>(v));
+                     inv_threshold, discon, disparity->ptr<float>(v));
+  }
+}
+
+void checkFilledPixels(const DescriptorImage& left, const DescriptorImage& right,
+                       const cv::Mat& matched, int max_cost, cv::Mat* disparity)
+{
+  for (int v = 0; v < disparity->rows; ++v)
+  {
+    float* d = disparity->ptr<float>(v);
+    const uint8_t* m = matched.ptr<uint8_t>(v);
+    for (int u = 0; u < disparity->cols; ++u)
+    {
+      if (m[u] || !isValidDisparity(d[u]))
+      {
+        continue;
+      }
+      const int di = static_cast<int>(d[u] + 0.5f);
+      // The partners at di - 1 .. di + 1 must be inside the right image.
+      if (u - di - 1 < 0 || u - di + 1 >= right.width)
+      {
+        d[u] = kInvalidDisparity;
+        continue;
+      }
+      const uint8_t* ref = left.at(u, v);
+      const uint8_t* run = right.at(u - di - 1, v);
+      int costs[3];
+      descriptorDistances<false>(ref, run, 3, costs);
+      if (std::min({costs[0], costs[1], costs[2]}) > max_cost)
+      {
+        d[u] = kInvalidDisparity;
+      }
+    }
   }
 }
 
@@ -324,5 +372,6 @@ void medianFilter(Workspace* ws, cv::Mat* disparity)
 }
 
 }  // namespace elas
+}  // namespace SURFACE_TELEOP_ELAS_BUILD
 }  // namespace vision
 }  // namespace surface_teleop

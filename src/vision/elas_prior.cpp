@@ -4,9 +4,8 @@
 // support points.
 #include "elas_internal.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <unordered_map>
@@ -14,6 +13,8 @@
 namespace surface_teleop
 {
 namespace vision
+{
+inline namespace SURFACE_TELEOP_ELAS_BUILD
 {
 namespace elas
 {
@@ -28,6 +29,236 @@ uint64_t pointKey(float u, float v)
   return (static_cast<uint64_t>(bu) << 32) | bv;
 }
 
+struct Vertex
+{
+  double x;
+  double y;
+};
+
+// > 0 when a, b, c turn counter-clockwise (in the image's axes).
+inline double orient(const Vertex& a, const Vertex& b, const Vertex& c)
+{
+  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+// > 0 when p is strictly inside the circumcircle of the counter-clockwise a, b, c.
+inline double inCircle(const Vertex& a, const Vertex& b, const Vertex& c, const Vertex& p)
+{
+  const double ax = a.x - p.x, ay = a.y - p.y;
+  const double bx = b.x - p.x, by = b.y - p.y;
+  const double cx = c.x - p.x, cy = c.y - p.y;
+  return (ax * ax + ay * ay) * (bx * cy - by * cx) - (bx * bx + by * by) * (ax * cy - ay * cx) +
+         (cx * cx + cy * cy) * (ax * by - ay * bx);
+}
+
+// Incremental Delaunay triangulation (Bowyer-Watson): each point removes the triangles whose
+// circumcircle holds it (a cavity grown from the triangle that contains it, across edges) and
+// is joined to the cavity's boundary. Triangles are counter-clockwise; edge k is
+// (v[k], v[k + 1]) and n[k] the triangle across it (-1: none). Written for a few thousand
+// points inserted in raster order, which the walk from the last new triangle exploits.
+class Delaunay
+{
+public:
+  Delaunay(double width, double height)
+  {
+    // A super triangle around the image, dropped at the end: 1024 image sizes away, so that no
+    // hull edge of the points is lost to it (checked on random, grid and collinear-border
+    // point sets) while its circumcircle tests stay well within double precision.
+    const double cx = 0.5 * width;
+    const double cy = 0.5 * height;
+    const double m = 1024.0 * std::max({width, height, 1.0});
+    vertices_ = {{cx - 2.0 * m, cy - m}, {cx + 2.0 * m, cy - m}, {cx, cy + 2.0 * m}};
+    Tri t{{0, 1, 2}, {-1, -1, -1}, true};
+    if (orient(vertices_[0], vertices_[1], vertices_[2]) < 0.0)
+    {
+      std::swap(t.v[1], t.v[2]);
+    }
+    tris_.push_back(t);
+  }
+
+  static constexpr int kSuper = 3;
+
+  void insert(double x, double y)
+  {
+    const int p = static_cast<int>(vertices_.size());
+    vertices_.push_back({x, y});
+    const Vertex& pv = vertices_.back();
+    const int start = locate(pv);
+    // The cavity: triangles whose circumcircle strictly holds p, connected to `start`.
+    cavity_.clear();
+    stack_.assign(1, start);
+    tris_[start].mark = p;
+    while (!stack_.empty())
+    {
+      const int t = stack_.back();
+      stack_.pop_back();
+      cavity_.push_back(t);
+      for (int k = 0; k < 3; ++k)
+      {
+        const int nb = tris_[t].n[k];
+        if (nb >= 0 && tris_[nb].mark != p && circleHolds(nb, pv))
+        {
+          tris_[nb].mark = p;
+          stack_.push_back(nb);
+        }
+      }
+    }
+    // Its boundary edges, each joined to p.
+    boundary_.clear();
+    for (const int t : cavity_)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        const int nb = tris_[t].n[k];
+        if (nb < 0 || tris_[nb].mark != p)
+        {
+          boundary_.push_back({tris_[t].v[k], tris_[t].v[(k + 1) % 3], nb});
+        }
+      }
+    }
+    for (const int t : cavity_)
+    {
+      tris_[t].alive = false;
+      free_.push_back(t);
+    }
+    first_of_.clear();
+    for (const Edge& e : boundary_)
+    {
+      const int t = newTriangle({e.a, e.b, p});
+      if (e.outside >= 0)
+      {
+        // Found by its vertices (b, a): the slot of a removed triangle may already hold a new
+        // one, so the old index would be ambiguous.
+        Tri& o = tris_[e.outside];
+        for (int k = 0; k < 3; ++k)
+        {
+          if (o.v[k] == e.b && o.v[(k + 1) % 3] == e.a)
+          {
+            o.n[k] = t;
+          }
+        }
+      }
+      tris_[t].n[0] = e.outside;
+      first_of_.push_back({e.a, t});
+      last_ = t;
+    }
+    // The new triangles (a, b, p) around p: edge 1 (b, p) borders the one starting at b, edge
+    // 2 (p, a) the one ending at a.
+    for (const auto& [a, t] : first_of_)
+    {
+      const int b = tris_[t].v[1];
+      for (const auto& [a2, t2] : first_of_)
+      {
+        if (a2 == b)
+        {
+          tris_[t].n[1] = t2;
+          tris_[t2].n[2] = t;
+        }
+      }
+      (void)a;
+    }
+  }
+
+  // Triangles of the inserted points only (vertex ids from kSuper on).
+  template <typename Emit>
+  void forEachTriangle(Emit&& emit) const
+  {
+    for (const Tri& t : tris_)
+    {
+      if (t.alive && t.v[0] >= kSuper && t.v[1] >= kSuper && t.v[2] >= kSuper)
+      {
+        emit(t.v[0] - kSuper, t.v[1] - kSuper, t.v[2] - kSuper);
+      }
+    }
+  }
+
+private:
+  struct Tri
+  {
+    int v[3];
+    int n[3];
+    bool alive;
+    int mark = -1;
+  };
+  struct Edge
+  {
+    int a, b, outside;
+  };
+
+  bool circleHolds(int t, const Vertex& p) const
+  {
+    const Tri& tri = tris_[t];
+    return inCircle(vertices_[tri.v[0]], vertices_[tri.v[1]], vertices_[tri.v[2]], p) > 0.0;
+  }
+
+  int newTriangle(std::array<int, 3> v)
+  {
+    Tri t{{v[0], v[1], v[2]}, {-1, -1, -1}, true};
+    if (!free_.empty())
+    {
+      const int i = free_.back();
+      free_.pop_back();
+      tris_[i] = t;
+      return i;
+    }
+    tris_.push_back(t);
+    return static_cast<int>(tris_.size()) - 1;
+  }
+
+  // A triangle that holds p (inside or on an edge): walk from the last new one towards p; a
+  // scan of all when the walk cycles (only on degenerate input).
+  int locate(const Vertex& p) const
+  {
+    int t = last_ >= 0 && tris_[last_].alive ? last_ : firstAlive();
+    for (size_t steps = 0; steps < tris_.size() + 3; ++steps)
+    {
+      const Tri& tri = tris_[t];
+      int next = -1;
+      for (int k = 0; k < 3 && next < 0; ++k)
+      {
+        if (orient(vertices_[tri.v[k]], vertices_[tri.v[(k + 1) % 3]], p) < 0.0 && tri.n[k] >= 0)
+        {
+          next = tri.n[k];
+        }
+      }
+      if (next < 0)
+      {
+        return t;
+      }
+      t = next;
+    }
+    for (size_t i = 0; i < tris_.size(); ++i)
+    {
+      if (tris_[i].alive && circleHolds(static_cast<int>(i), p))
+      {
+        return static_cast<int>(i);
+      }
+    }
+    return firstAlive();
+  }
+
+  int firstAlive() const
+  {
+    for (size_t i = 0; i < tris_.size(); ++i)
+    {
+      if (tris_[i].alive)
+      {
+        return static_cast<int>(i);
+      }
+    }
+    return 0;
+  }
+
+  std::vector<Vertex> vertices_;
+  std::vector<Tri> tris_;
+  std::vector<int> free_;
+  std::vector<int> cavity_;
+  std::vector<int> stack_;
+  std::vector<Edge> boundary_;
+  std::vector<std::pair<int, int>> first_of_;
+  int last_ = -1;
+};
+
 }  // namespace
 
 std::vector<Triangle> triangulate(const std::vector<SupportPoint>& points, cv::Size size)
@@ -37,11 +268,12 @@ std::vector<Triangle> triangulate(const std::vector<SupportPoint>& points, cv::S
   {
     return triangles;
   }
-  // Subdiv2D stores the inserted coordinates unchanged, so the triangle list's vertices map
-  // back to the points through their exact bits; duplicates keep the first point.
-  cv::Subdiv2D subdiv(cv::Rect(0, 0, size.width, size.height));
-  std::unordered_map<uint64_t, int> index;
-  index.reserve(points.size() * 2);
+  // Points outside the image are left out; duplicates keep the first point.
+  Delaunay delaunay(size.width, size.height);
+  std::unordered_map<uint64_t, int> seen;
+  seen.reserve(points.size() * 2);
+  std::vector<int> original;  // inserted vertex -> index into points
+  original.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i)
   {
     const SupportPoint& p = points[i];
@@ -49,24 +281,16 @@ std::vector<Triangle> triangulate(const std::vector<SupportPoint>& points, cv::S
     {
       continue;
     }
-    if (index.emplace(pointKey(p.u, p.v), static_cast<int>(i)).second)
+    if (seen.emplace(pointKey(p.u, p.v), static_cast<int>(i)).second)
     {
-      subdiv.insert(cv::Point2f(p.u, p.v));
+      delaunay.insert(p.u, p.v);
+      original.push_back(static_cast<int>(i));
     }
   }
-  std::vector<cv::Vec6f> list;
-  subdiv.getTriangleList(list);
-  triangles.reserve(list.size());
-  for (const cv::Vec6f& t : list)
-  {
-    const auto a = index.find(pointKey(t[0], t[1]));
-    const auto b = index.find(pointKey(t[2], t[3]));
-    const auto c = index.find(pointKey(t[4], t[5]));
-    if (a != index.end() && b != index.end() && c != index.end())
-    {
-      triangles.push_back({a->second, b->second, c->second});
-    }
-  }
+  delaunay.forEachTriangle(
+      [&](int a, int b, int c) {
+        triangles.push_back({original[a], original[b], original[c]});
+      });
   return triangles;
 }
 
@@ -200,5 +424,6 @@ void buildCandidateGrid(const std::vector<SupportPoint>& points, cv::Size size,
 }
 
 }  // namespace elas
+}  // namespace SURFACE_TELEOP_ELAS_BUILD
 }  // namespace vision
 }  // namespace surface_teleop

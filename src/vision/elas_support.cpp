@@ -10,6 +10,8 @@ namespace surface_teleop
 {
 namespace vision
 {
+inline namespace SURFACE_TELEOP_ELAS_BUILD
+{
 namespace elas
 {
 namespace
@@ -188,7 +190,7 @@ void removeRedundant(const ElasConfig& config, SupportGrid* grid)
 
 std::vector<SupportPoint> computeSupportPoints(const DescriptorImage& left,
                                                const DescriptorImage& right,
-                                               const ElasConfig& config)
+                                               const ElasConfig& config, int threads)
 {
   const int margin = kSupportRadius;
   SupportGrid grid;
@@ -204,35 +206,41 @@ std::vector<SupportPoint> computeSupportPoints(const DescriptorImage& left,
   grid.d.assign(static_cast<size_t>(grid.cols) * grid.rows, kInvalidDisparity);
 
   const int min_texture = config.support_texture * kDescriptorBytes;
-  std::vector<int> costs;
-  for (int r = 0; r < grid.rows; ++r)
-  {
-    const int v = grid.v0 + r * grid.step;
-    for (int c = 0; c < grid.cols; ++c)
-    {
-      const int u = grid.u0 + c * grid.step;
-      if (left.textureAt(u, v) < min_texture)
+  const int bands = std::max(1, std::min(threads, grid.rows));
+  parallelTasks(
+      threads, bands,
+      [&](int band)
       {
-        continue;
-      }
-      const float d_left = matchSupport(left, right, true, u, v, config, &costs);
-      if (!isValidDisparity(d_left))
-      {
-        continue;
-      }
-      const int u_right = u - static_cast<int>(std::lround(d_left));
-      if (u_right < margin)
-      {
-        continue;
-      }
-      const float d_right = matchSupport(right, left, false, u_right, v, config, &costs);
-      if (!isValidDisparity(d_right) || std::abs(d_right - d_left) > config.lr_threshold_px)
-      {
-        continue;
-      }
-      grid.at(c, r) = d_left;
-    }
-  }
+        std::vector<int> costs;
+        for (int r = grid.rows * band / bands; r < grid.rows * (band + 1) / bands; ++r)
+        {
+          const int v = grid.v0 + r * grid.step;
+          for (int c = 0; c < grid.cols; ++c)
+          {
+            const int u = grid.u0 + c * grid.step;
+            if (left.textureAt(u, v) < min_texture)
+            {
+              continue;
+            }
+            const float d_left = matchSupport(left, right, true, u, v, config, &costs);
+            if (!isValidDisparity(d_left))
+            {
+              continue;
+            }
+            const int u_right = u - static_cast<int>(std::lround(d_left));
+            if (u_right < margin)
+            {
+              continue;
+            }
+            const float d_right = matchSupport(right, left, false, u_right, v, config, &costs);
+            if (!isValidDisparity(d_right) || std::abs(d_right - d_left) > config.lr_threshold_px)
+            {
+              continue;
+            }
+            grid.at(c, r) = d_left;
+          }
+        }
+      });
 
   removeInconsistent(config, &grid);
   removeRedundant(config, &grid);
@@ -346,5 +354,6 @@ std::vector<SupportPoint> toRightImage(const std::vector<SupportPoint>& left_poi
 }
 
 }  // namespace elas
+}  // namespace SURFACE_TELEOP_ELAS_BUILD
 }  // namespace vision
 }  // namespace surface_teleop

@@ -221,59 +221,5 @@ SyntheticSceneConfig wallAndBoxScene(const StereoCameraConfig& camera, double wa
   return scene;
 }
 
-DisparityErrors evaluateDisparity(const cv::Mat& estimate, const cv::Mat& ground_truth,
-                                  const cv::Mat& mask)
-{
-  if (estimate.size() != ground_truth.size() || estimate.type() != CV_32FC1 ||
-      ground_truth.type() != CV_32FC1 || (!mask.empty() && mask.size() != estimate.size()))
-  {
-    throw std::invalid_argument(
-        "evaluateDisparity: estimate, ground truth and mask must be "
-        "CV_32FC1 maps of one size");
-  }
-  DisparityErrors e;
-  size_t valid = 0;
-  size_t bad1 = 0;
-  size_t bad2 = 0;
-  size_t with_estimate = 0;
-  double abs_sum = 0.0;
-  for (int v = 0; v < estimate.rows; ++v)
-  {
-    for (int u = 0; u < estimate.cols; ++u)
-    {
-      const float d = estimate.at<float>(v, u);
-      valid += isValidDisparity(d);
-      const float gt = ground_truth.at<float>(v, u);
-      if (!std::isfinite(gt) || gt <= 0.0f || (!mask.empty() && mask.at<uint8_t>(v, u) == 0))
-      {
-        continue;
-      }
-      ++e.evaluated;
-      if (!isValidDisparity(d))
-      {
-        ++bad1;
-        ++bad2;
-        continue;
-      }
-      const double err = std::abs(d - gt);
-      bad1 += err > 1.0;
-      bad2 += err > 2.0;
-      abs_sum += err;
-      ++with_estimate;
-    }
-  }
-  e.density = static_cast<double>(valid) / static_cast<double>(estimate.total());
-  if (e.evaluated > 0)
-  {
-    e.bad1 = static_cast<double>(bad1) / e.evaluated;
-    e.bad2 = static_cast<double>(bad2) / e.evaluated;
-  }
-  if (with_estimate > 0)
-  {
-    e.mean_abs_error_px = abs_sum / with_estimate;
-  }
-  return e;
-}
-
 }  // namespace vision
 }  // namespace surface_teleop

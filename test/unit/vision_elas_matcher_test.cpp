@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <stdexcept>
@@ -166,6 +167,53 @@ TEST(ElasMatcher, MiddleburyPresetFillsTheOcclusionWithTheBackground)
   EXPECT_LT(all.bad2, 0.08);
 }
 
+TEST(ElasMatcher, BlandPanelGetsItsDepthAndTheOcclusionStaysInvalid)
+{
+  // Given a bland panel (10 % of the wall's contrast, like the wagon's side) at 1.2 m in front
+  // of a textured wall at 3 m, whose wall band on its left is hidden from the right camera
+  SyntheticSceneConfig scene = wallAndBoxScene(testCamera(), 3.0, 0.0, 1.2);
+  scene.boxes[0].texture.contrast = 0.1;
+  scene.noise_stddev = 1.0;
+  const SyntheticStereoPair pair = renderSyntheticPair(scene);
+  cv::Mat panel(pair.left.size(), CV_8UC1, cv::Scalar(0));
+  const float panel_disparity = 168.0f * 0.27f / 1.2f;
+  for (int v = 0; v < panel.rows; ++v)
+  {
+    for (int u = 0; u < panel.cols; ++u)
+    {
+      panel.at<uint8_t>(v, u) =
+          std::abs(pair.disparity_left.at<float>(v, u) - panel_disparity) < 1.0f ? 255 : 0;
+    }
+  }
+  // Its inside: the outline's pixels mix the panel and the wall.
+  cv::erode(panel, panel, cv::Mat(), cv::Point(-1, -1), 2);
+  ASSERT_GT(cv::countNonZero(panel), 2000);
+  // When matched with the robotics preset
+  ElasMatcher matcher(ElasConfig::fromPreset(ElasPreset::kRobotics));
+  const cv::Mat disparity = matcher.match(pair.left, pair.right);
+  // Then nearly all the panel has its own disparity
+  const DisparityErrors on_panel = evaluateDisparity(disparity, pair.disparity_left, panel);
+  EXPECT_GT(on_panel.density, 0.9);
+  EXPECT_LT(on_panel.bad2_estimated, 0.02);
+  // and the half-occluded wall band keeps no made-up disparity
+  const DisparityErrors band =
+      evaluateDisparity(disparity, pair.disparity_left, pair.occluded_left);
+  EXPECT_LT(band.density, 0.2);
+}
+
+TEST(ElasMatcher, ThreadsGiveTheSameResult)
+{
+  const SyntheticStereoPair pair =
+      renderSyntheticPair(wallAndBoxScene(testCamera(), 3.0, 0.3, 1.2));
+  ElasConfig config = ElasConfig::fromPreset(ElasPreset::kRobotics);
+  ElasMatcher one(config);
+  config.threads = 3;
+  ElasMatcher three(config);
+  const cv::Mat a = one.match(pair.left, pair.right);
+  const cv::Mat b = three.match(pair.left, pair.right);
+  EXPECT_EQ(cv::countNonZero(a != b), 0);
+}
+
 TEST(ElasMatcher, BlankImagesGiveAnEmptyResult)
 {
   const cv::Mat blank(240, 320, CV_8UC1, cv::Scalar(90));
@@ -225,6 +273,12 @@ TEST(ElasMatcher, InvalidConfigIsRefusedNamingTheField)
   config.disp_max_px = config.disp_min_px;
   EXPECT_NE(validate(config).find("disp_max_px"), std::string::npos);
   EXPECT_TRUE(validate(ElasConfig::fromPreset(ElasPreset::kMiddlebury)).empty());
+  config = ElasConfig();
+  config.fill_check_cost = -1;
+  EXPECT_NE(validate(config).find("fill_check_cost"), std::string::npos);
+  config = ElasConfig();
+  config.threads = 0;
+  EXPECT_NE(validate(config).find("threads"), std::string::npos);
 }
 
 TEST(ElasMatcher, PresetsAreFoundByName)

@@ -16,11 +16,13 @@
 //             searched over [mu - sradius, mu + sradius] and the support disparities of the
 //             pixel's grid cell.
 //   Post-processing: left-right check, removal of small segments, gap
-//             interpolation, adaptive mean or median filter; sub-pixel disparity.
+//             interpolation, check of the filled pixels against the images (robotics
+//             preset), adaptive mean or median filter; sub-pixel disparity.
 //
 // Input: a rectified pair, CV_8UC1, same size. Output: CV_32FC1 left disparity in pixels,
-// kInvalidDisparity where none. Single-threaded; an ElasMatcher is NOT thread-safe (it reuses
-// its buffers between calls): use one instance per thread.
+// kInvalidDisparity where none. One thread unless ElasConfig::threads says more (same result);
+// an ElasMatcher is NOT thread-safe (it reuses its buffers between calls): use one instance
+// per calling thread.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -29,9 +31,18 @@
 #include <string>
 #include <vector>
 
+// The depth benchmark links this code twice, compiled for two instruction sets (the default
+// portable build and a -march=native one), to time both in one run: each build defines its
+// symbols in its own inline namespace, invisible to users (vision::ElasMatcher either way).
+#ifndef SURFACE_TELEOP_ELAS_BUILD
+#define SURFACE_TELEOP_ELAS_BUILD default_build
+#endif
+
 namespace surface_teleop
 {
 namespace vision
+{
+inline namespace SURFACE_TELEOP_ELAS_BUILD
 {
 // Disparity of a pixel that has none (occluded, untextured, rejected).
 constexpr float kInvalidDisparity = -1.0f;
@@ -41,9 +52,12 @@ inline bool isValidDisparity(float d)
   return d >= 0.0f;
 }
 
-// The two parameter sets of the paper's implementation: ROBOTICS keeps only confident
-// pixels (half-occluded areas stay invalid); MIDDLEBURY fills everything (100 % density),
-// as benchmarks count a missing pixel as wrong.
+// Two parameter sets. Both match every pixel and fill the gaps (interpolation between
+// supported ends, the background across depth edges, the border from its one end).
+// MIDDLEBURY keeps every filled pixel (100 % density, as benchmarks count a missing pixel as
+// wrong); ROBOTICS keeps a filled pixel only when the images agree with it (fill_check_cost):
+// half-occlusions, the left band without a partner and holes filled with the wrong surface
+// stay invalid, textureless surfaces between supported ends are kept.
 enum class ElasPreset
 {
   kRobotics,
@@ -58,10 +72,10 @@ struct ElasConfig
 
   // --- Sec. 3.1: support points ---
   // Spacing of the grid of support-point candidates.
-  int candidate_step_px = 6;
+  int candidate_step_px = 10;
   // A candidate is unique when its best cost < support_ratio x its second-best cost (the
   // second best is taken more than 1 px away from the best, whose neighbours are always close).
-  double support_ratio = 0.85;
+  double support_ratio = 0.95;
   // Minimum texture of a candidate: mean absolute Sobel response over its descriptor (the
   // descriptor's bytes are Sobel / 2, so 10 is a 20-level Sobel response).
   int support_texture = 3;
@@ -80,7 +94,7 @@ struct ElasConfig
   double redun_threshold_px = 1.0;
   // Extend the support to the image border (each border point copies the disparity of the
   // nearest support point) so that the triangulation covers the whole image.
-  bool add_border_support = false;
+  bool add_border_support = true;
 
   // --- Sec. 3.2: dense matching ---
   // Cell size of the grid of candidate disparities.
@@ -93,14 +107,14 @@ struct ElasConfig
   double beta = 0.06;
   // Prior gamma + exp(-(d - mu)^2 / (2 sigma^2)): weight of its uniform part, which lets a pixel
   // leave the plane.
-  double gamma = 3.0;
+  double gamma = 5.0;
   // Prior: standard deviation of its Gaussian part around the plane's disparity, <= 4.
   double sigma_px = 1.0;
   // Search radius around the plane's disparity mu.
-  int sradius_px = 2;
+  int sradius_px = 3;
   // Pixels whose descriptor texture (same unit as support_texture) is below this are not
   // matched (left invalid); 0 matches every pixel.
-  int match_texture = 1;
+  int match_texture = 0;
   // Sub-pixel disparity by an equiangular fit of the L1 energy at d - 1, d, d + 1.
   bool subpixel = true;
 
@@ -113,8 +127,12 @@ struct ElasConfig
   // filled (linearly when both ends agree within discon_threshold_px, otherwise with the
   // lower end, the background, as half-occlusions belong to it). Runs touching the image
   // border are filled with their single end. A width >= the image size fills everything.
-  int ipol_gap_width_px = 3;
+  int ipol_gap_width_px = 1 << 20;
   double discon_threshold_px = 3.0;
+  // Whether a gap whose ends disagree (a half-occlusion) takes the background end, and whether
+  // a run touching the image border takes its one end; when false they stay invalid.
+  bool ipol_fill_occlusions = true;
+  bool ipol_fill_border = true;
   // 3x3 median filter of the final disparity.
   bool filter_median = false;
   // Adaptive mean: horizontal then vertical weighted mean over +-3 px, each neighbour
@@ -123,6 +141,20 @@ struct ElasConfig
   // disparity differs by more than discon_threshold_px.
   bool filter_adaptive_mean = true;
   double adaptive_mean_intensity_threshold = 12.0;
+
+  // Check of the filled pixels (those the gap interpolation gave a disparity): a filled pixel
+  // keeps it only when its partner in the right image at that disparity (+-1 px) is inside the
+  // image and the two descriptors differ by at most fill_check_cost per byte (descriptor
+  // units: Sobel / 2); 0 keeps every filled pixel. A textureless surface passes (any partner
+  // looks alike), a half-occlusion or a hole filled with the wrong surface does not, nor a
+  // pixel of the left band whose partner would lie outside the right image. Done before the
+  // final filter.
+  int fill_check_cost = 4;
+
+  // --- execution ---
+  // Threads of one match() call (bands of rows; the left and right images in parallel). The
+  // result does not depend on it.
+  int threads = 1;
 
   static ElasConfig fromPreset(ElasPreset preset);
 };
@@ -170,6 +202,9 @@ public:
 
   // Smallest image side the descriptors and support windows fit in.
   static int minImageSize();
+  // The vector path this build of the library compiled: "AVX-512BW", "AVX2", "SSE2" or
+  // "scalar" (set by the compiler flags, see cmake/vision.cmake).
+  static const char* simdPath();
 
 private:
   struct Impl;
@@ -177,5 +212,6 @@ private:
   std::unique_ptr<Impl> impl_;
 };
 
+}  // namespace SURFACE_TELEOP_ELAS_BUILD
 }  // namespace vision
 }  // namespace surface_teleop

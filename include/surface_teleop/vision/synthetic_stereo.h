@@ -3,6 +3,7 @@
 // StereoCamera, so that both views see the same surface texture. Pure functions, thread-safe.
 #pragma once
 
+#include "surface_teleop/vision/disparity_metrics.h"
 #include "surface_teleop/vision/stereo_camera.h"
 
 #include <Eigen/Core>
@@ -68,20 +69,6 @@ SyntheticStereoPair renderSyntheticPair(const SyntheticSceneConfig& scene);
 // of it whose front face is at box_depth_m; both textured.
 SyntheticSceneConfig wallAndBoxScene(const StereoCameraConfig& camera, double wall_depth_m,
                                      double slant_rad, double box_depth_m);
-
-// Share of ground-truth-valid pixels (finite, > 0, and non-zero in `mask` when given) whose
-// estimate is invalid or off by more than 1 and 2 px, and the density of the estimate over
-// the whole image.
-struct DisparityErrors
-{
-  double density = 0.0;
-  double bad1 = 0.0;
-  double bad2 = 0.0;
-  double mean_abs_error_px = 0.0;  // over ground-truth-valid pixels with an estimate
-  size_t evaluated = 0;
-};
-DisparityErrors evaluateDisparity(const cv::Mat& estimate, const cv::Mat& ground_truth,
-                                  const cv::Mat& mask = cv::Mat());
 
 }  // namespace vision
 }  // namespace surface_teleop
