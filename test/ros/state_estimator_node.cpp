@@ -324,7 +324,9 @@ TEST(StateEstimatorNode, FlyingOnTheFakeVoTheEstimateComesAtTheImuRateAndTracksT
   geometry_msgs::TransformStamped transform;
   ASSERT_NO_THROW(transform = probe->tf().lookupTransform("map", "base_link", ros::Time(0)));
   Eigen::Vector3d estimated;
-  ASSERT_TRUE(probe->odometryAt(transform.header.stamp, &estimated));
+  // The tf may reach the probe before the odometry message of the same stamp.
+  ASSERT_TRUE(
+      probe->waitFor([&] { return probe->odometryAt(transform.header.stamp, &estimated); }, 2.0));
   Eigen::Vector3d translation;
   tf2::fromMsg(transform.transform.translation, translation);
   EXPECT_LT((translation - estimated).norm(), 1e-6);
