@@ -49,7 +49,7 @@ vo_noise_inflation_decay: 0.95
 vo_max_noise_inflation: 1000.0
 vo_timeout_s: 0.3
 lost_timeout_s: 3.0
-imu_timeout_s: 0.1
+imu_timeout_s: 0.5
 
 use_laser: true
 laser_noise_m: 0.01

@@ -123,7 +123,9 @@ public:
     double vo_max_noise_inflation = 1000.0;
     double vo_timeout_s = 0.3;    // OK while a VO update was accepted this recently
     double lost_timeout_s = 3.0;  // LOST after this long without one
-    double imu_timeout_s = 0.1;   // LOST when the last IMU sample is older: no estimate at all
+    // LOST when the last IMU sample is older: no estimate at all. Above the simulator's 0.1 s
+    // catch-up bursts (and a loaded computer's scheduling): a late sample is not a lost IMU.
+    double imu_timeout_s = 0.5;
 
     // Laser: z - floor_z = range cos(roll) cos(pitch) + laser_offset_m, within its range.
     bool use_laser = true;
