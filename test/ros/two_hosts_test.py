@@ -312,6 +312,7 @@ class TwoHosts(unittest.TestCase):
         surface_file = os.path.join(self.package, "config", "surfaces", "cylinder.yaml")
         self.onboard = self.start(self.onboard_ns, ONBOARD_IP, "onboard", [
             "roslaunch", "surface_teleop", "onboard.launch", "surface:=cylinder",
+            "localization:=ground_truth",  # a test of the link: the VO loop has tests of its own
             "initial_pose_file:=" + os.path.join(self.package, "config", "scenarios", "cylinder.yaml")])
         fifo = os.path.join(self.workdir, "js0")
         self.gamepad = FifoGamepad(fifo)
