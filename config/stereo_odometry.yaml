@@ -14,6 +14,13 @@ grid_cols: 8  # the image is cut into grid_cols x grid_rows cells
 grid_rows: 6
 max_features_per_cell: 8  # landmarks wanted per cell after a keyframe
 fast_threshold_gray: 6  # FAST intensity threshold (noise is ~1.5 gray levels)
+# Low texture: a cell short of corners at fast_threshold_gray takes weaker ones, down to
+# this threshold or fast_noise_factor x the image's own noise, whichever is higher.
+min_fast_threshold_gray: 3
+fast_noise_factor: 2.0
+# A weak corner's stereo patch must have a standard deviation of at least this many times
+# the image's noise (estimated per image).
+min_patch_contrast_noise_ratio: 1.5
 min_feature_distance_px: 10.0  # a new corner keeps this far from tracked ones
 border_px: 12  # corners this close to the image edge are ignored
 

@@ -31,6 +31,52 @@ std::string formatted(const char* format, double a, double b = 0.0)
   return buffer;
 }
 
+// Standard deviation of the image's noise (Immerkaer's operator, the difference of two
+// Laplacians, cancels smooth content: for white noise n its response has deviation 6 n), from
+// the median of |response| on every fourth row so that edges and texture barely bias it.
+double estimateNoise(const cv::Mat& image)
+{
+  std::vector<int> responses;
+  responses.reserve(static_cast<size_t>(image.rows / 4 + 1) * (image.cols / 2 + 1));
+  for (int y = 1; y + 1 < image.rows; y += 4)
+  {
+    const std::uint8_t* up = image.ptr<std::uint8_t>(y - 1);
+    const std::uint8_t* mid = image.ptr<std::uint8_t>(y);
+    const std::uint8_t* down = image.ptr<std::uint8_t>(y + 1);
+    for (int x = 1; x + 1 < image.cols; x += 2)
+    {
+      const int r = up[x - 1] - 2 * up[x] + up[x + 1] - 2 * (mid[x - 1] - 2 * mid[x] + mid[x + 1]) +
+                    down[x - 1] - 2 * down[x] + down[x + 1];
+      responses.push_back(std::abs(r));
+    }
+  }
+  if (responses.empty())
+    return 0.0;
+  auto middle = responses.begin() + responses.size() / 2;
+  std::nth_element(responses.begin(), middle, responses.end());
+  // Median of |N(0, s)| is 0.6745 s; the 8-bit quantisation adds 1/12 gray^2.
+  const double sigma = *middle / (6.0 * 0.6745);
+  return std::sqrt(sigma * sigma + 1.0 / 12.0);
+}
+
+// Standard deviation of the side x side patch centred on (u, v) (inside the image).
+double patchDeviation(const cv::Mat& image, int u, int v, int side)
+{
+  const int h = side / 2;
+  double sum = 0.0, sum_sq = 0.0;
+  for (int r = v - h; r <= v + h; ++r)
+  {
+    const std::uint8_t* row = image.ptr<std::uint8_t>(r);
+    for (int c = u - h; c <= u + h; ++c)
+    {
+      sum += row[c];
+      sum_sq += static_cast<double>(row[c]) * row[c];
+    }
+  }
+  const double n = static_cast<double>(side) * side;
+  return std::sqrt(std::max(0.0, sum_sq / n - (sum / n) * (sum / n)));
+}
+
 template <typename T>
 void check(std::ostringstream& why, bool ok, const char* field, const char* rule, T value)
 {
@@ -62,6 +108,11 @@ std::string validate(const StereoOdometryConfig& c)
         c.max_features_per_cell);
   check(why, c.fast_threshold_gray >= 1 && c.fast_threshold_gray <= 255, "fast_threshold_gray",
         "in [1, 255]", c.fast_threshold_gray);
+  check(why, c.min_fast_threshold_gray >= 1 && c.min_fast_threshold_gray <= c.fast_threshold_gray,
+        "min_fast_threshold_gray", "in [1, fast_threshold_gray]", c.min_fast_threshold_gray);
+  check(why, c.fast_noise_factor >= 0.0, "fast_noise_factor", ">= 0", c.fast_noise_factor);
+  check(why, c.min_patch_contrast_noise_ratio >= 0.0, "min_patch_contrast_noise_ratio", ">= 0",
+        c.min_patch_contrast_noise_ratio);
   check(why, c.min_feature_distance_px >= 1.0, "min_feature_distance_px", ">= 1",
         c.min_feature_distance_px);
   check(why, c.border_px >= 0, "border_px", ">= 0", c.border_px);
@@ -186,10 +237,13 @@ void StereoOdometry::buildPyramid(const cv::Mat& image, std::vector<cv::Mat>* py
                               config_.klt_pyramid_levels, true);
 }
 
-std::vector<cv::Point2f> StereoOdometry::detectCorners(const cv::Mat& left) const
+std::vector<cv::Point2f> StereoOdometry::detectCorners(const cv::Mat& left, double noise_gray) const
 {
   // eVO spreads its corners over a grid so that the pose is conditioned by the whole field
-  // of view: per cell, the strongest FAST corners away from the tracked landmarks.
+  // of view: per cell, the strongest FAST corners away from the tracked landmarks. The cells
+  // of bland paint have none at the usual threshold: FAST runs at a floor tied to the image's
+  // noise and each cell takes its best, strongest first, so a textured cell keeps exactly the
+  // corners it had while a bland one takes the weak corners that still stand out of the noise.
   const int cols = config_.grid_cols, rows = config_.grid_rows;
   const double cell_w = static_cast<double>(left.cols) / cols;
   const double cell_h = static_cast<double>(left.rows) / rows;
@@ -204,8 +258,13 @@ std::vector<cv::Point2f> StereoOdometry::detectCorners(const cv::Mat& left) cons
     cv::circle(taken, l.pixel, radius, cv::Scalar(255), -1);
   }
 
+  const int threshold =
+      std::clamp(static_cast<int>(std::ceil(config_.fast_noise_factor * noise_gray)),
+                 config_.min_fast_threshold_gray, config_.fast_threshold_gray);
+  const double min_deviation = config_.min_patch_contrast_noise_ratio * noise_gray;
+  const int patch_h = config_.stereo_patch_px / 2;
   std::vector<cv::KeyPoint> keypoints;
-  cv::FAST(left, keypoints, config_.fast_threshold_gray, true);
+  cv::FAST(left, keypoints, threshold, true);
   std::sort(keypoints.begin(), keypoints.end(),
             [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
   std::vector<cv::Point2f> corners;
@@ -219,6 +278,10 @@ std::vector<cv::Point2f> StereoOdometry::detectCorners(const cv::Mat& left) cons
                      std::clamp(static_cast<int>(x / cell_w), 0, cols - 1);
     if (occupancy[cell] >= config_.max_features_per_cell || taken.at<std::uint8_t>(y, x))
       continue;
+    if (k.response < config_.fast_threshold_gray &&
+        (x < patch_h || y < patch_h || x + patch_h >= left.cols || y + patch_h >= left.rows ||
+         patchDeviation(left, x, y, config_.stereo_patch_px) < min_deviation))
+      continue;
     ++occupancy[cell];
     cv::circle(taken, k.pt, radius, cv::Scalar(255), -1);
     corners.push_back(k.pt);
@@ -229,7 +292,7 @@ std::vector<cv::Point2f> StereoOdometry::detectCorners(const cv::Mat& left) cons
 int StereoOdometry::addLandmarks(const cv::Mat& left, const cv::Mat& right,
                                  const Eigen::Isometry3d& T_M_C)
 {
-  const std::vector<cv::Point2f> corners = detectCorners(left);
+  const std::vector<cv::Point2f> corners = detectCorners(left, estimateNoise(left));
   if (corners.empty())
     return 0;
 
@@ -533,7 +596,7 @@ StereoOdometry::Result StereoOdometry::processFrame(double stamp_s, const cv::Ma
     const cv::Mat& left = left_raw;
     // Lost: tell the caller whether this frame could restart tracking, so that it fetches an
     // anchor pose (reset) only when it is worth it.
-    const size_t corners = detectCorners(left).size();
+    const size_t corners = detectCorners(left, estimateNoise(left)).size();
     result.features_tracked = static_cast<int>(corners);
     if (static_cast<int>(corners) < config_.min_features)
       return fail(result, formatted("too few features (%.0f corners)", corners));

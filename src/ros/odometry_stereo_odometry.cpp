@@ -77,6 +77,9 @@ StereoOdometryParams readStereoOdometryParams(const ParamReader& params)
   params.read("grid_rows", &p.vo.grid_rows);
   params.read("max_features_per_cell", &p.vo.max_features_per_cell);
   params.read("fast_threshold_gray", &p.vo.fast_threshold_gray);
+  params.read("min_fast_threshold_gray", &p.vo.min_fast_threshold_gray);
+  params.read("fast_noise_factor", &p.vo.fast_noise_factor);
+  params.read("min_patch_contrast_noise_ratio", &p.vo.min_patch_contrast_noise_ratio);
   params.read("min_feature_distance_px", &p.vo.min_feature_distance_px);
   params.read("border_px", &p.vo.border_px);
   params.read("klt_window_px", &p.vo.klt_window_px);

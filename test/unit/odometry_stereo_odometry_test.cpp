@@ -121,6 +121,8 @@ sim::Scene flatWall()
   return scene;
 }
 
+// The tunnel mission's wagon side: a 16 m x 6 m panel of painted metal (albedo 0.42, RMS
+// contrast 0.05, the wagon_body texture of config/scenes/warehouse.yaml) in the plane x = 0.8 m.
 bool isPositiveDefinite(const Matrix6d& covariance)
 {
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(covariance);
@@ -222,6 +224,45 @@ TEST(StereoOdometryTest, TexturelessViewGivesNoPose)
     EXPECT_NE(r.reason.find("features"), std::string::npos) << r.reason;
     vo.reset(Eigen::Isometry3d::Identity());
   }
+}
+
+TEST(StereoOdometryTest, LosesFewFramesAlongTheWagonsBlandPaintAtCloseRange)
+{
+  // Given 4 s of the tunnel mission (test/data/trajectories/tunnel.tum from 43.5 s) where the
+  // MAV climbs the wagon's side 0.8-1 m from its paint (RMS contrast 0.05: a few gray levels
+  // against a noise of 1.5), which fills most of the view; after a LOST pair the VO is
+  // re-anchored on the true pose, as the estimator would
+  const Trajectory mission = Trajectory::loadTum(std::string(SURFACE_TELEOP_SOURCE_DIR) +
+                                                 "/test/data/trajectories/tunnel.tum");
+  ASSERT_GT(mission.size(), 2u);
+  const double start_s = mission.poses().front().stamp_s + 43.5;
+  sim::StereoRenderer renderer(warehouse("tunnel"), cameraWithSensorEffects());
+  const sim::StereoRig rig;
+  StereoOdometry vo(cameraModel(renderer), rig.leftInBase());
+  Trajectory truth, estimate;
+  int lost = 0;
+  for (int i = 0; i <= static_cast<int>(4.0 * kFrameRateHz); ++i)
+  {
+    const double t = i / kFrameRateHz;
+    Eigen::Isometry3d T_M_B;
+    ASSERT_TRUE(mission.interpolate(start_s + t, &T_M_B));
+    if (vo.needsAnchor())
+      vo.reset(T_M_B);
+    const auto frame = renderer.render(T_M_B * rig.leftInBase());
+    const StereoOdometry::Result r = vo.process(t, frame.left, frame.right);
+    truth.append(t, T_M_B);
+    if (r.state == StereoOdometry::State::kOk)
+      estimate.append(t, r.T_M_B);
+    else
+      ++lost;
+  }
+
+  // Then weak corners keep most pairs tracked (12 lost when measured; the FAST threshold of
+  // textured views alone lost 22 of these 81 pairs) and the poses stay within the inspection's
+  // centimetres
+  EXPECT_LE(lost, 15) << "pairs lost: " << lost;
+  const TrajectoryErrors errors = compare(truth, estimate);
+  EXPECT_LT(errors.ate_rmse_m, 0.05);
 }
 
 TEST(StereoOdometryTest, BadInputNeverGivesAPose)

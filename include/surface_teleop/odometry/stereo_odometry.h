@@ -35,8 +35,16 @@ struct StereoOdometryConfig
   // --- corner detection (eVO: Harris/FAST corners spread over a grid of cells) ---
   int grid_cols = 8;  // the image is cut into grid_cols x grid_rows cells
   int grid_rows = 6;
-  int max_features_per_cell = 8;          // landmarks wanted per cell after a keyframe
-  int fast_threshold_gray = 6;            // FAST intensity threshold (noise is ~1.5 gray levels)
+  int max_features_per_cell = 8;  // landmarks wanted per cell after a keyframe
+  int fast_threshold_gray = 6;    // FAST intensity threshold (noise is ~1.5 gray levels)
+  // Low texture: a cell short of corners at fast_threshold_gray takes weaker ones, down to
+  // this threshold or fast_noise_factor x the image's own noise, whichever is higher; such a
+  // weak corner must also stand out of the noise (patch contrast below).
+  int min_fast_threshold_gray = 3;
+  double fast_noise_factor = 2.0;
+  // A weak corner's stereo patch must have a standard deviation of at least this many times
+  // the image's noise (estimated per image): below, neither ZNCC nor KLT can localise it.
+  double min_patch_contrast_noise_ratio = 1.5;
   double min_feature_distance_px = 10.0;  // a new corner keeps this far from tracked ones
   int border_px = 12;                     // corners this close to the image edge are ignored
 
@@ -179,8 +187,9 @@ private:
   // disparity, false when no unambiguous match.
   bool rowSearch(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& corner,
                  float* disparity) const;
-  // New corners of the left image in the grid cells the landmarks leave free.
-  std::vector<cv::Point2f> detectCorners(const cv::Mat& left) const;
+  // New corners of the left image in the grid cells the landmarks leave free; noise_gray the
+  // image's noise (estimateNoise).
+  std::vector<cv::Point2f> detectCorners(const cv::Mat& left, double noise_gray) const;
   bool needsKeyframe(const Eigen::Isometry3d& T_M_C, int inliers) const;
 
   vision::StereoCameraConfig camera_;
