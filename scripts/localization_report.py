@@ -177,9 +177,10 @@ def compute(run_dir, window=None):
     if truth is None:
         return None
     window = window or (truth[0, 0], truth[-1, 0])
+    # Each file read once: the scores use the mission window, evo and the rate the whole file.
+    trajectories = {name: load_tum(os.path.join(run_dir, name + ".tum")) for name in ("vo", "estimate")}
     result = {}
-    for name in ("vo", "estimate"):
-        est = load_tum(os.path.join(run_dir, name + ".tum"))
+    for name, est in trajectories.items():
         if est is None:
             continue
         est = est[(est[:, 0] >= window[0]) & (est[:, 0] <= window[1])]
@@ -193,15 +194,13 @@ def compute(run_dir, window=None):
         result["estimate"]["velocity_rms_mps"] = v_rms
         result["estimate"]["_velocity"] = v_series
         result["estimate"]["position_rms_m"] = result["estimate"]["ate_rmse_m"]
-    vo = load_tum(os.path.join(run_dir, "vo.tum"))
+    vo = trajectories["vo"]
     if len(vo) > 2:
         gaps = np.diff(vo[:, 0])
         result["vo"]["rate_hz"] = float(1.0 / np.median(gaps))
         result["vo"]["longest_gap_s"] = float(gaps.max())
-    for name in ("vo", "estimate"):
-        if name in result:
-            result[name]["evo_ape"] = run_evo(run_dir, name, truth,
-                                              load_tum(os.path.join(run_dir, name + ".tum")))
+    for name in result:
+        result[name]["evo_ape"] = run_evo(run_dir, name, truth, trajectories[name])
     return result
 
 
