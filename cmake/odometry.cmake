@@ -44,5 +44,5 @@ surface_teleop_node(stereo_odometry SOURCES src/nodes/stereo_odometry_node.cpp
 find_package(roslib REQUIRED)
 surface_teleop_rostest(stereo_odometry_node
   SOURCES test/ros/stereo_odometry_node.cpp
-  LIBS surface_teleop_sim ${roslib_LIBRARIES}
+  LIBS surface_teleop_sim surface_teleop_image_ros ${roslib_LIBRARIES}
   DEPENDS stereo_odometry)

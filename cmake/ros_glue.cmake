@@ -4,6 +4,12 @@ surface_teleop_ros_library(surface_teleop_ros SOURCES
   src/ros/controller_conversions.cpp
   LIBS surface_teleop_control)
 
+# cv::Mat -> sensor_msgs/Image, for the simulated camera and the image nodes' tests.
+find_package(OpenCV REQUIRED COMPONENTS core)
+surface_teleop_ros_library(surface_teleop_image_ros SOURCES src/ros/image_conversions.cpp
+                           LIBS opencv_core)
+target_include_directories(surface_teleop_image_ros PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 surface_teleop_node(surface_controller SOURCES src/nodes/surface_controller_node.cpp
                     LIBS surface_teleop_ros surface_teleop_control)
 

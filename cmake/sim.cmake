@@ -55,7 +55,7 @@ surface_teleop_ros_library(surface_teleop_sim_ros SOURCES
   src/ros/sim_m100_node.cpp
   src/ros/sim_stereo_camera.cpp
   src/ros/sim_ground_truth_localization.cpp
-  LIBS surface_teleop_ros surface_teleop_sim ${roslib_LIBRARIES})
+  LIBS surface_teleop_ros surface_teleop_image_ros surface_teleop_sim ${roslib_LIBRARIES})
 target_include_directories(surface_teleop_sim_ros PUBLIC ${roslib_INCLUDE_DIRS})
 
 surface_teleop_node(m100_sim SOURCES src/nodes/m100_sim_node.cpp LIBS surface_teleop_sim_ros)

@@ -95,5 +95,5 @@ surface_teleop_node(stereo_depth
 target_include_directories(stereo_depth PRIVATE ${message_filters_INCLUDE_DIRS})
 surface_teleop_rostest(stereo_depth_node
   SOURCES test/ros/stereo_depth_node.cpp
-  LIBS surface_teleop_vision_ros opencv_imgproc
+  LIBS surface_teleop_vision_ros surface_teleop_image_ros opencv_imgproc
   DEPENDS stereo_depth)

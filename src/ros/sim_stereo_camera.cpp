@@ -1,5 +1,7 @@
 #include "surface_teleop/ros/sim_stereo_camera.h"
 
+#include "surface_teleop/ros/image_conversions.h"
+
 #include "surface_teleop/sim/scene.h"
 
 #include <ros/package.h>
@@ -7,7 +9,6 @@
 #include <sensor_msgs/image_encodings.h>
 #include <opencv2/core/utility.hpp>
 
-#include <cstring>
 #include <sstream>
 
 namespace surface_teleop
@@ -32,24 +33,6 @@ sensor_msgs::CameraInfo cameraInfo(const sim::StereoRenderer::Intrinsics& k, int
   const double tx = right ? -k.fx_px * baseline_m : 0.0;
   info.P = {k.fx_px, 0.0, k.cx_px, tx, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 0.0, 1.0, 0.0};
   return info;
-}
-
-sensor_msgs::ImagePtr toImage(const cv::Mat& mat, const ros::Time& stamp,
-                              const std::string& frame_id)
-{
-  auto image = boost::make_shared<sensor_msgs::Image>();
-  image->header.stamp = stamp;
-  image->header.frame_id = frame_id;
-  image->height = static_cast<std::uint32_t>(mat.rows);
-  image->width = static_cast<std::uint32_t>(mat.cols);
-  image->encoding = mat.type() == CV_8UC1 ? sensor_msgs::image_encodings::MONO8
-                                          : sensor_msgs::image_encodings::TYPE_32FC1;
-  image->is_bigendian = 0;
-  image->step = static_cast<std::uint32_t>(mat.cols * mat.elemSize());
-  image->data.resize(static_cast<size_t>(image->step) * mat.rows);
-  for (int r = 0; r < mat.rows; ++r)
-    std::memcpy(&image->data[static_cast<size_t>(r) * image->step], mat.ptr(r), image->step);
-  return image;
 }
 
 [[noreturn]] void fail(const ParamReader& params, const std::string& name, const std::string& why)
@@ -275,11 +258,11 @@ void SimStereoCamera::run()
       frame.left.setTo(0);
       frame.right.setTo(0);
     }
-    left_image_pub_.publish(toImage(frame.left, job.stamp, left_info_.header.frame_id));
-    right_image_pub_.publish(toImage(frame.right, job.stamp, right_info_.header.frame_id));
+    left_image_pub_.publish(toImageMessage(frame.left, job.stamp, left_info_.header.frame_id));
+    right_image_pub_.publish(toImageMessage(frame.right, job.stamp, right_info_.header.frame_id));
     publishInfo(job.stamp);
     if (job.depth_wanted)
-      depth_pub_.publish(toImage(frame.depth_left_m, job.stamp, left_info_.header.frame_id));
+      depth_pub_.publish(toImageMessage(frame.depth_left_m, job.stamp, left_info_.header.frame_id));
     std::lock_guard<std::mutex> lock(mutex_);
     busy_ = false;
   }

@@ -1,6 +1,7 @@
 // Checker of stereo_depth_node.test: publishes a synthetic rectified pair (a box 1.5 m in
 // front of a wall at 3 m, the on-board camera's geometry) with its camera_infos, and checks
 // what stereo_depth publishes.
+#include "surface_teleop/ros/image_conversions.h"
 #include "surface_teleop/ros/param_reader.h"
 #include "surface_teleop/ros/vision_stereo_depth.h"
 #include "surface_teleop/vision/synthetic_stereo.h"
@@ -15,7 +16,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
-#include <cstring>
 #include <mutex>
 #include <set>
 #include <vector>
@@ -43,24 +43,6 @@ protected:
     right_info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/stereo/right/camera_info", 2);
     points_sub_ = nh_.subscribe("/stereo/points", 5, &StereoDepthNodeTest::onPoints, this);
     disparity_sub_ = nh_.subscribe("/stereo/disparity", 5, &StereoDepthNodeTest::onDisparity, this);
-  }
-
-  static sensor_msgs::Image toImage(const cv::Mat& mono, const ros::Time& stamp,
-                                    const std::string& frame)
-  {
-    sensor_msgs::Image image;
-    image.header.stamp = stamp;
-    image.header.frame_id = frame;
-    image.height = mono.rows;
-    image.width = mono.cols;
-    image.encoding = "mono8";
-    image.step = mono.cols;
-    image.data.resize(mono.total());
-    for (int v = 0; v < mono.rows; ++v)
-    {
-      std::memcpy(&image.data[static_cast<size_t>(v) * mono.cols], mono.ptr(v), mono.cols);
-    }
-    return image;
   }
 
   sensor_msgs::CameraInfo toInfo(bool right, const ros::Time& stamp) const
@@ -92,8 +74,8 @@ protected:
   void publishPair(const cv::Mat& left, const cv::Mat& right, const ros::Time& stamp,
                    const std::string& encoding = "mono8")
   {
-    sensor_msgs::Image l = toImage(left, stamp, "stereo_left_optical");
-    sensor_msgs::Image r = toImage(right, stamp, "stereo_right_optical");
+    sensor_msgs::Image l = *ros_glue::toImageMessage(left, stamp, "stereo_left_optical");
+    sensor_msgs::Image r = *ros_glue::toImageMessage(right, stamp, "stereo_right_optical");
     r.encoding = encoding;
     left_info_pub_.publish(toInfo(false, stamp));
     right_info_pub_.publish(toInfo(true, stamp));

@@ -3,6 +3,7 @@
 // pillar, publishes them with their camera_infos, the rig's static tf and, when asked, the
 // estimator's /state/odometry, and checks what stereo_odometry publishes. The tests run in
 // order against one node: missing camera_info, tracking, black images, recovery.
+#include "surface_teleop/ros/image_conversions.h"
 #include "surface_teleop/sim/stereo_renderer.h"
 
 #include <gtest/gtest.h>
@@ -15,7 +16,6 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 
-#include <cstring>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -35,21 +35,6 @@ Eigen::Isometry3d truth(int frame)
   T.translation() = Eigen::Vector3d(4.5 * std::cos(angle), 4.5 * std::sin(angle), 2.0);
   T.linear() = Eigen::AngleAxisd(angle + M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   return T;
-}
-
-sensor_msgs::Image toImage(const cv::Mat& mono, const ros::Time& stamp, const std::string& frame)
-{
-  sensor_msgs::Image image;
-  image.header.stamp = stamp;
-  image.header.frame_id = frame;
-  image.height = mono.rows;
-  image.width = mono.cols;
-  image.encoding = "mono8";
-  image.step = mono.cols;
-  image.data.resize(mono.total());
-  for (int v = 0; v < mono.rows; ++v)
-    std::memcpy(&image.data[static_cast<size_t>(v) * mono.cols], mono.ptr(v), mono.cols);
-  return image;
 }
 
 // Shared by the tests, which run in order against the same node.
@@ -177,8 +162,8 @@ protected:
       world->frame_of_stamp[stamp] = world->frame;
     }
     ros::WallDuration(0.01).sleep();  // camera_info first, as the camera driver does
-    world->left_pub.publish(toImage(left, stamp, "stereo_left_optical"));
-    world->right_pub.publish(toImage(right, stamp, "stereo_right_optical"));
+    world->left_pub.publish(ros_glue::toImageMessage(left, stamp, "stereo_left_optical"));
+    world->right_pub.publish(ros_glue::toImageMessage(right, stamp, "stereo_right_optical"));
     ros::WallDuration(kFramePeriodS).sleep();
     if (advance)
       ++world->frame;
