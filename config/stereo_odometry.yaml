@@ -8,6 +8,7 @@ landed_base_height_m: 0.148
 map_frame: map
 base_frame: base_link
 estimator_buffer_s: 1.0  # /state/odometry kept to re-anchor after LOST
+reanchor_topic: /state_estimator/vo_reanchor  # the estimator's re-anchor requests; empty: ignored
 
 # corner detection (eVO: Harris/FAST corners spread over a grid of cells)
 grid_cols: 8  # the image is cut into grid_cols x grid_rows cells

@@ -16,3 +16,4 @@ uint32 height_updates_rejected
 geometry_msgs/Vector3 position_std_m  # square roots of the position covariance diagonal
 float32 velocity_std_mps           # largest velocity standard deviation
 uint32 vo_resets                   # pose reset to the VO's after a run of rejected VO poses
+uint32 vo_reanchor_requests        # VO asked to re-anchor on the estimate (~vo_reanchor)

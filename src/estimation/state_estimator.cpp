@@ -81,6 +81,7 @@ void StateEstimator::initialize(const Eigen::Vector3d& position_m, double yaw_ra
   last_vo_accepted_t_s_ = kNever;
   vo_reported_lost_ = false;
   consecutive_vo_rejections_ = 0;
+  vo_reanchor_pending_ = false;
   vo_noise_inflation_ = 1.0;
 }
 
@@ -266,6 +267,7 @@ UpdateStatus StateEstimator::fuseNew(Event* event, FilterState* state)
     {
       last_vo_accepted_t_s_ = std::max(last_vo_accepted_t_s_, event->t_s);
       consecutive_vo_rejections_ = 0;
+      vo_reanchor_pending_ = false;
       if (outcome.mahalanobis_squared < 6.0)
         vo_noise_inflation_ = std::max(1.0, vo_noise_inflation_ * config_.vo_noise_inflation_decay);
       if (vo_reported_lost_ && event->t_s > vo_lost_t_s_)
@@ -280,6 +282,14 @@ UpdateStatus StateEstimator::fuseNew(Event* event, FilterState* state)
   if (config_.vo_reset_after_rejections <= 0 ||
       consecutive_vo_rejections_ < config_.vo_reset_after_rejections)
     return UpdateStatus::kRejectedGate;
+  if (config_.vo_request_reanchor && !vo_reanchor_pending_)
+  {
+    vo_reanchor_pending_ = true;
+    consecutive_vo_rejections_ = 0;
+    ++counters_.vo_reanchor_requests;
+    return UpdateStatus::kReanchorRequested;
+  }
+  vo_reanchor_pending_ = false;
   // A VO that reports OK and consistently disagrees: trust it rather than lock it out, and
   // weigh it less until it agrees again.
   vo_noise_inflation_ = std::min(config_.vo_max_noise_inflation,

@@ -14,6 +14,7 @@
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/Range.h>
 #include <std_msgs/Float32.h>
+#include <std_msgs/Header.h>
 #include <std_msgs/UInt8.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_broadcaster.h>
@@ -32,6 +33,7 @@ public:
     initialize();
     odometry_pub_ = nh.advertise<nav_msgs::Odometry>(params_.odometry_topic, 10);
     status_pub_ = pnh.advertise<EstimatorStatus>("status", 10, true);
+    reanchor_pub_ = pnh.advertise<std_msgs::Header>("vo_reanchor", 10);
     const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
     subscribers_ = {
         nh.subscribe(params_.imu_topic, 50, &StateEstimatorNode::onImu, this, fast),
@@ -139,6 +141,17 @@ private:
           "OK: pose reset to the VO's (%u resets)",
           params_.estimator.vo_reset_after_rejections, estimator_.counters().vo_resets);
     }
+    else if (status == estimation::UpdateStatus::kReanchorRequested)
+    {
+      ROS_WARN(
+          "state_estimator: %d VO poses in a row refused by the gate while the VO reports "
+          "OK: the VO is asked to re-anchor on the estimate (%u requests)",
+          params_.estimator.vo_reset_after_rejections, estimator_.counters().vo_reanchor_requests);
+      std_msgs::Header request;
+      request.stamp = msg->header.stamp;
+      request.frame_id = params_.map_frame;
+      reanchor_pub_.publish(request);
+    }
     else if (status == estimation::UpdateStatus::kRejectedTooOld)
     {
       ROS_WARN_THROTTLE(2.0,
@@ -222,6 +235,7 @@ private:
   estimation::StateEstimator estimator_;
   ros::Publisher odometry_pub_;
   ros::Publisher status_pub_;
+  ros::Publisher reanchor_pub_;  // ~vo_reanchor: the VO should re-anchor on /state/odometry
   std::vector<ros::Subscriber> subscribers_;
   ros::Timer status_timer_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;

@@ -38,6 +38,7 @@ void readEstimatorConfig(const ParamReader& params, estimation::StateEstimator::
   params.read("vo_rotation_std_floor_rad", &c.vo_rotation_std_floor_rad);
   params.read("vo_gate_probability", &c.vo_gate_probability);
   params.read("vo_reset_after_rejections", &c.vo_reset_after_rejections);
+  params.read("vo_request_reanchor", &c.vo_request_reanchor);
   params.read("vo_reset_covariance_scale", &c.vo_reset_covariance_scale);
   params.read("vo_noise_inflation_decay", &c.vo_noise_inflation_decay);
   params.read("vo_max_noise_inflation", &c.vo_max_noise_inflation);
@@ -218,6 +219,7 @@ void toStatusMsg(const estimation::StateEstimator& estimator, double now_s, Esti
   msg->height_updates_accepted = c.laser.accepted + c.baro.accepted;
   msg->height_updates_rejected = c.laser.rejected() + c.baro.rejected();
   msg->vo_resets = c.vo_resets;
+  msg->vo_reanchor_requests = c.vo_reanchor_requests;
   const estimation::FilterState& s = estimator.state();
   msg->position_std_m.x = std::sqrt(s.covariance(I::kPosition, I::kPosition));
   msg->position_std_m.y = std::sqrt(s.covariance(I::kPosition + 1, I::kPosition + 1));

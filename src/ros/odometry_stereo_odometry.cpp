@@ -67,6 +67,7 @@ StereoOdometryParams readStereoOdometryParams(const ParamReader& params)
   params.read("map_frame", &p.map_frame);
   params.read("base_frame", &p.base_frame);
   params.read("estimator_buffer_s", &p.estimator_buffer_s);
+  params.read("reanchor_topic", &p.reanchor_topic);
   if (p.map_frame.empty() || p.base_frame.empty())
     throw ParameterError("parameters " + params.resolved("map_frame") + " and " +
                          params.resolved("base_frame") + " must not be empty");
@@ -151,6 +152,9 @@ StereoOdometryNode::StereoOdometryNode(ros::NodeHandle nh, ros::NodeHandle pnh)
   right_info_sub_ =
       nh.subscribe("/stereo/right/camera_info", 2, &StereoOdometryNode::onRightInfo, this);
   estimate_sub_ = nh.subscribe("/state/odometry", 200, &StereoOdometryNode::onEstimate, this);
+  if (!params_.reanchor_topic.empty())
+    reanchor_sub_ =
+        nh.subscribe(params_.reanchor_topic, 2, &StereoOdometryNode::onReanchorRequest, this);
   odometry_pub_ = nh.advertise<nav_msgs::Odometry>("/vo/odometry", 10);
   status_pub_ = pnh.advertise<surface_teleop::VoStatus>("status", 10);
   features_pub_ = pnh.advertise<sensor_msgs::Image>("features", 1);
@@ -195,6 +199,18 @@ void StereoOdometryNode::onEstimate(const nav_msgs::OdometryConstPtr& odometry)
     estimates_ = odometry::Trajectory();  // time went backwards (sim restarted)
   estimates_.append(stamp, T_M_B);
   estimates_.dropBefore(stamp - params_.estimator_buffer_s);
+}
+
+void StereoOdometryNode::onReanchorRequest(const std_msgs::HeaderConstPtr& /*request*/)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  reanchor_requested_ = true;
+}
+
+bool StereoOdometryNode::estimateAt(double stamp_s, Eigen::Isometry3d* T_M_B)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return estimates_.interpolate(stamp_s, T_M_B);
 }
 
 void StereoOdometryNode::run()
@@ -280,17 +296,34 @@ void StereoOdometryNode::process(const Pair& pair)
   else
   {
     const cv::Mat left = wrap(*pair.left), right = wrap(*pair.right);
+    bool reanchor;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      reanchor = reanchor_requested_;
+      // A LOST VO re-anchors on the estimate anyway, below.
+      if (vo_->needsAnchor())
+        reanchor_requested_ = false;
+    }
+    Eigen::Isometry3d T_M_B;
+    if (reanchor && !vo_->needsAnchor() && estimateAt(stamp.toSec(), &T_M_B))
+    {
+      // The estimator refused a run of our poses while the IMU and the heights agree with
+      // each other: start a new local map from its pose.
+      vo_->reset(T_M_B);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        reanchor_requested_ = false;
+      }
+      ROS_WARN(
+          "stereo_odometry: re-anchored on /state/odometry at (%.2f, %.2f, %.2f) m at the "
+          "estimator's request",
+          T_M_B.translation().x(), T_M_B.translation().y(), T_M_B.translation().z());
+    }
     result = vo_->process(stamp.toSec(), left, right);
     if (result.state == odometry::StereoOdometry::State::kReinitializing)
     {
       // Tracking is possible again: anchor on the estimator's pose at this very stamp.
-      Eigen::Isometry3d T_M_B;
-      bool found;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        found = estimates_.interpolate(stamp.toSec(), &T_M_B);
-      }
-      if (found)
+      if (estimateAt(stamp.toSec(), &T_M_B))
       {
         vo_->reset(T_M_B);
         const double waited_ms = result.processing_time_ms;

@@ -223,7 +223,46 @@ TEST(StateEstimator, GivenAVoPoseOneMetreOffWhenGatedThenItIsRejectedCountedAndI
   EXPECT_TRUE(trace.healthIs(se::Health::kOk, 29.5, 31.0));
 }
 
-TEST(StateEstimator, GivenAVoReAnchoredFarAwayWhenItKeepsReportingOkThenThePoseIsResetToIt)
+TEST(StateEstimator, GivenAVoThatTakesAClimbForNothingWhenItFollowsTheReanchorRequestThenNoReset)
+{
+  // Given a VO that misses 0.25 m of climb from t = 35 s (far points only: the climb is taken
+  // for a pitch), and re-anchors on the estimate 0.1 s after the estimator asks it to
+  std::vector<se::SensorEvent> events = nominalEvents();
+  const auto vo_error = [](double t_s) { return -0.5 * std::clamp(t_s - 35.0, 0.0, 0.5); };
+  for (se::SensorEvent& e : events)
+    if (e.type == Type::kVo)
+      e.vo.position_m.z() += vo_error(e.vo.t_s);
+  se::StateEstimator::Config config;
+  se::StateEstimator estimator(config);
+  double requested_at_s = -1.0;
+  // When flying on
+  const Trace trace =
+      fly(events, &estimator,
+          [&](double t_s)
+          {
+            if (requested_at_s >= 0.0 || estimator.counters().vo_reanchor_requests == 0)
+              return;
+            requested_at_s = t_s;
+            // The poses of the images taken after the re-anchoring are right.
+            for (se::SensorEvent& e : events)
+              if (e.type == Type::kVo && e.vo.t_s > t_s + 0.1)
+                e.vo.position_m.z() -= vo_error(e.vo.t_s);
+          });
+  // Then the estimator asked once and never took the VO's wrong height
+  const se::EstimatorCounters& c = estimator.counters();
+  std::printf(
+      "[ figures  ] VO missing a 0.25 m climb: re-anchor asked at %.2f s, max error %.2f cm\n",
+      requested_at_s, 100 * trace.maxPositionError(34.0, 70.0));
+  EXPECT_EQ(c.vo_reanchor_requests, 1u);
+  EXPECT_EQ(c.vo_resets, 0u);
+  EXPECT_GT(requested_at_s, 35.0);
+  EXPECT_LT(requested_at_s, 36.5);
+  EXPECT_LT(trace.maxPositionError(34.0, 70.0), 0.05);
+  // and the re-anchored VO is fused again
+  EXPECT_TRUE(trace.healthIs(se::Health::kOk, requested_at_s + 0.5, 70.0));
+}
+
+TEST(StateEstimator, GivenAVoReAnchoredFarAwayWhenItIgnoresTheReanchorRequestThenThePoseIsResetToIt)
 {
   // Given a VO whose map frame jumps by (1, -0.5, 0) m at t = 35 s (it re-anchored)
   const Eigen::Vector3d shift(1.0, -0.5, 0.0);
@@ -235,12 +274,15 @@ TEST(StateEstimator, GivenAVoReAnchoredFarAwayWhenItKeepsReportingOkThenThePoseI
   se::StateEstimator::Config config;
   se::StateEstimator estimator(config);
   const Trace trace = fly(events, &estimator);
-  // Then after vo_reset_after_rejections refused poses the estimate is reset to the VO's,
-  // once, and tracks it again: the filter is not locked out
+  // Then after vo_reset_after_rejections refused poses the VO is asked to re-anchor, after as
+  // many more the estimate is reset to the VO's, once, and tracks it again: the filter is not
+  // locked out
   const se::EstimatorCounters& c = estimator.counters();
+  const unsigned run = static_cast<unsigned>(config.vo_reset_after_rejections);
+  EXPECT_EQ(c.vo_reanchor_requests, 1u);
   EXPECT_EQ(c.vo_resets, 1u);
-  EXPECT_GE(c.vo.rejected_gate, static_cast<unsigned>(config.vo_reset_after_rejections));
-  EXPECT_LE(c.vo.rejected_gate, static_cast<unsigned>(config.vo_reset_after_rejections) + 5);
+  EXPECT_GE(c.vo.rejected_gate, 2 * run);
+  EXPECT_LE(c.vo.rejected_gate, 2 * run + 5);
   double max_error_after_m = 0.0;
   for (std::size_t i = 0; i < trace.t_s.size(); ++i)
     if (trace.t_s[i] > 37.0)

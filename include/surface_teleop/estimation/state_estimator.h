@@ -10,9 +10,14 @@
 // and counted; one newer than the last IMU sample waits until the IMU reaches its stamp.
 //
 // Outliers: every update passes a chi-square gate on its innovation. A run of
-// vo_reset_after_rejections consecutive rejected VO poses while the VO reports OK (the VO has
-// re-anchored, or the filter drifted away while dead reckoning) resets the pose to the VO's,
-// and is counted. Each reset also multiplies the VO noise by vo_reset_covariance_scale; the
+// vo_reset_after_rejections consecutive rejected VO poses while the VO reports OK means one of
+// the two went wrong. The VO is the likelier: the IMU and the height sensors disagree with it
+// (a climb taken for a pitch by a VO that sees only far points, a stereo mismatch), so with
+// vo_request_reanchor the filter first keeps its own pose and asks the VO to re-anchor on it
+// (counted; the node publishes the request). Only when a second run follows, the VO not having
+// re-anchored (or it re-anchored far away, or the filter drifted while dead reckoning), is the
+// pose reset to the VO's, and counted. Each reset also multiplies the VO noise by
+// vo_reset_covariance_scale; the
 // inflation decays by vo_noise_inflation_decay per accepted pose that fits (its normalised
 // innovation below its 6 degrees of freedom). A VO that keeps disagreeing with the other
 // sensors (a constant height offset against the laser) is then fused with the weight it
@@ -61,11 +66,12 @@ const char* healthName(Health health);
 enum class UpdateStatus
 {
   kAccepted,
-  kRejectedGate,    // chi-square outlier
-  kRejectedTooOld,  // older than the buffer
-  kIgnored,         // not a measurement (out of range, not initialised, switched off)
-  kPending,         // newer than the last IMU sample: fused when the IMU reaches it
-  kReset            // VO pose taken after a run of rejections
+  kRejectedGate,      // chi-square outlier
+  kRejectedTooOld,    // older than the buffer
+  kIgnored,           // not a measurement (out of range, not initialised, switched off)
+  kPending,           // newer than the last IMU sample: fused when the IMU reaches it
+  kReset,             // VO pose taken after a run of rejections
+  kReanchorRequested  // rejected, after a run of rejections: the VO should re-anchor
 };
 
 struct MeasurementCounters
@@ -87,6 +93,7 @@ struct EstimatorCounters
   MeasurementCounters zero_velocity;
   MeasurementCounters attitude;
   std::uint32_t vo_resets = 0;
+  std::uint32_t vo_reanchor_requests = 0;
   std::uint32_t imu_samples = 0;
   std::uint32_t imu_out_of_order = 0;  // not later than the previous sample: dropped
 };
@@ -118,6 +125,7 @@ public:
     double vo_rotation_std_floor_rad = 0.002;
     double vo_gate_probability = 0.9999;
     int vo_reset_after_rejections = 10;      // 0: never reset
+    bool vo_request_reanchor = true;         // ask the VO to re-anchor before a reset
     double vo_reset_covariance_scale = 4.0;  // VO noise inflation per reset
     double vo_noise_inflation_decay = 0.95;  // per accepted VO pose that fits
     double vo_max_noise_inflation = 1000.0;
@@ -262,6 +270,7 @@ private:
   bool vo_reported_lost_ = false;
   double vo_lost_t_s_ = 0.0;
   int consecutive_vo_rejections_ = 0;
+  bool vo_reanchor_pending_ = false;  // asked the VO to re-anchor, no VO pose accepted since
   double vo_noise_inflation_ = 1.0;
   EstimatorCounters counters_;
 };

@@ -18,6 +18,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
+#include <std_msgs/Header.h>
 #include <surface_teleop/VoStatus.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -48,6 +49,9 @@ struct StereoOdometryParams
   std::string base_frame = "base_link";
   // How much of /state/odometry is kept to re-anchor the VO at an image's stamp.
   double estimator_buffer_s = 1.0;
+  // The estimator's requests to re-anchor on /state/odometry (std_msgs/Header), sent when it
+  // refuses a run of VO poses; empty: none are followed.
+  std::string reanchor_topic = "/state_estimator/vo_reanchor";
   odometry::StereoOdometryConfig vo;
 
   Eigen::Isometry3d initialPose() const;
@@ -82,6 +86,9 @@ private:
   void onLeftInfo(const sensor_msgs::CameraInfoConstPtr& info);
   void onRightInfo(const sensor_msgs::CameraInfoConstPtr& info);
   void onEstimate(const nav_msgs::OdometryConstPtr& odometry);
+  void onReanchorRequest(const std_msgs::HeaderConstPtr& request);
+  // The estimate at `stamp_s` from the buffered /state/odometry; false when not covered.
+  bool estimateAt(double stamp_s, Eigen::Isometry3d* T_M_B);
   void process(const Pair& pair);
   // Creates the VO for this camera model and extrinsic (again when they change); why not.
   std::string prepare(const sensor_msgs::CameraInfo& left, const sensor_msgs::CameraInfo& right);
@@ -94,7 +101,7 @@ private:
   message_filters::Subscriber<sensor_msgs::Image> left_sub_;
   message_filters::Subscriber<sensor_msgs::Image> right_sub_;
   message_filters::Synchronizer<Policy> sync_;
-  ros::Subscriber left_info_sub_, right_info_sub_, estimate_sub_;
+  ros::Subscriber left_info_sub_, right_info_sub_, estimate_sub_, reanchor_sub_;
   ros::Publisher odometry_pub_, status_pub_, features_pub_;
 
   std::mutex mutex_;  // guards everything below up to the VO's state
@@ -102,6 +109,7 @@ private:
   Pair latest_;
   sensor_msgs::CameraInfoConstPtr left_info_, right_info_;
   odometry::Trajectory estimates_;
+  bool reanchor_requested_ = false;
   std::uint64_t pairs_dropped_ = 0;
 
   // Used by run()'s thread only.
