@@ -1,0 +1,27 @@
+# detection area (issue 9 part 2): the pillar (square or round) and facade detector on the stereo
+# cloud before take-off (paper Section III), the cylinder_detector node, their tests.
+find_package(PCL 1.10 REQUIRED COMPONENTS common filters features kdtree search sample_consensus
+             segmentation)
+
+surface_teleop_core_library(detection SOURCES src/detection/structure_detector.cpp
+                            LIBS ${PCL_LIBRARIES} INCLUDES ${PCL_INCLUDE_DIRS})
+
+surface_teleop_unit_test(detection_structure_detector_test
+                         SOURCES test/unit/detection_structure_detector_test.cpp
+                         LIBS surface_teleop_detection)
+
+# On pairs rendered by the simulator's camera and matched by the stereo_depth node's matcher.
+surface_teleop_unit_test(detection_rendered_scenes_test
+                         SOURCES test/unit/detection_rendered_scenes_test.cpp
+                         LIBS surface_teleop_detection surface_teleop_sim surface_teleop_vision)
+if(TARGET detection_rendered_scenes_test)
+  target_compile_definitions(detection_rendered_scenes_test PRIVATE
+                             SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+# The cylinder_detector node and its ROS glue.
+surface_teleop_ros_library(surface_teleop_detection_ros
+  SOURCES src/ros/detection_cylinder_detector.cpp
+  LIBS surface_teleop_ros surface_teleop_detection)
+surface_teleop_node(cylinder_detector SOURCES src/nodes/cylinder_detector_node.cpp
+                    LIBS surface_teleop_detection_ros)

@@ -1,0 +1,156 @@
+// Structure detection before take-off (paper Section III: the cylinder is "activated before
+// take-off"): on a cloud of the stereo depth expressed in the map frame, removes the floor,
+// clusters what stands on it and fits either a vertical pillar (round: PCL's cylinder model with
+// normals, axis constrained to vertical; square: the pillar's faces from their normals) or the
+// dominant vertical plane in front of the sensor (a facade). Every fit comes with its quality
+// (inlier share, RMS residual) and a verdict against the configured thresholds: a poor fit is
+// returned as poor, never dropped or passed off as good.
+//
+// No ROS. Frames: the cloud and every result are in the map frame (ENU, z up, m). The detector
+// is stateless: detect() is const and may run concurrently on different clouds.
+#pragma once
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <optional>
+#include <string>
+
+namespace surface_teleop
+{
+namespace detection
+{
+struct FitQuality
+{
+  std::size_t points = 0;       // points of the structure's cluster
+  std::size_t inliers = 0;      // of them, within the inlier distance of the model
+  double inlier_share = 0.0;    // inliers / points
+  double rms_residual_m = 0.0;  // RMS distance of the inliers to the model
+  bool good = false;            // inlier_share and rms_residual_m within the Config's limits
+};
+
+enum class PillarShape
+{
+  kRound,
+  kSquare
+};
+
+struct PillarFit
+{
+  PillarShape shape = PillarShape::kRound;
+  Eigen::Vector3d axis_point_m = Eigen::Vector3d::Zero();  // on the vertical axis, at the floor
+  double radius_m = 0.0;     // round: radius; square: circumscribed radius (half the diagonal)
+  double side_m = 0.0;       // square: side of the section (mean of the two); round: diameter
+  double yaw_rad = 0.0;      // square: direction of one face's normal, in [-pi/4, pi/4)
+  double height_m = 0.0;     // top of the seen points above the floor (a lower bound)
+  double bearing_rad = 0.0;  // horizontal angle between the sensor's forward and the axis
+  FitQuality quality;
+};
+
+struct FacadeFit
+{
+  Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();  // middle of the fitted points' extent
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();   // horizontal, towards the sensor
+  Eigen::Vector3d u1 = Eigen::Vector3d::UnitY();  // horizontal along the facade: u1 x z = normal
+  double width_m = 0.0;                           // extent of the fitted points along u1
+  double height_m = 0.0;                          // extent along z
+  double distance_m = 0.0;                        // from the sensor to the plane
+  FitQuality quality;
+};
+
+struct DetectionResult
+{
+  std::size_t input_points = 0;
+  std::size_t structure_points = 0;  // after down-sampling, cropping and removing the floor
+  bool floor_found = false;
+  double floor_z_m = 0.0;
+  std::size_t clusters = 0;         // clusters standing on the floor
+  std::optional<PillarFit> pillar;  // the faced pillar, if any cluster looks like one
+  std::optional<FacadeFit> facade;  // only from detectFacade()
+  std::string summary;              // one line for an operator: what was found or why not
+};
+
+struct StructureDetectorConfig
+{
+  // Pre-processing.
+  double voxel_size_m = 0.04;  // the stereo cloud is denser near the sensor: even it out
+  double max_range_m = 12.0;   // farther stereo points are too noisy to fit (5 cm at 7 m)
+  // Floor: the largest plane within floor_max_tilt_deg of horizontal and floor_search_band_m of
+  // floor_prior_z_m (the take-off floor: z = 0 of the map frame). The prior matters: landed, the
+  // camera is 9 cm above the floor and sees it only at grazing angles (few points), while the
+  // near floor, closer than the matcher's disparity range, comes out as false matches below it
+  // (half the cloud in the warehouse).
+  double floor_prior_z_m = 0.0;
+  double floor_search_band_m = 0.3;
+  double floor_distance_m = 0.06;
+  double floor_max_tilt_deg = 3.0;
+  double floor_clearance_m = 0.3;  // above the floor: its noise, markings, false matches
+  // Clusters of what stands on the floor.
+  double cluster_tolerance_m = 0.2;
+  int min_cluster_points = 80;
+  // A pillar: tall, narrow, vertical.
+  double min_pillar_height_m = 2.0;  // seen height above the floor
+  double max_pillar_width_m = 2.5;   // horizontal extent of its cluster
+  double min_pillar_radius_m = 0.05;
+  double max_pillar_radius_m = 1.5;
+  double max_bearing_deg = 45.0;  // the faced pillar: within this of the sensor's forward
+  double normal_radius_m = 0.12;
+  double axis_max_tilt_deg = 5.0;  // PCL's cylinder model: axis within this of vertical
+  double normal_distance_weight = 0.1;
+  int ransac_iterations = 500;
+  double min_face_share = 0.15;  // square: a face holds at least this share of the cluster
+  double slice_height_m = 0.25;  // square: face extents are measured per slice
+  // Fit quality: what the operator may accept. The stereo depth's noise grows as the depth
+  // squared (z^2 / (f b) times the disparity noise): a point counts as an inlier within
+  // max(inlier_distance_m, inlier_noise_sigmas sigma(d)) of the model, sigma(d) =
+  // depth_noise_at_1m_m d^2 at the structure's distance d, and the RMS of the inliers must stay
+  // within max(max_rms_residual_m, max_rms_noise_sigmas sigma(d)). A fit is good when its
+  // residuals are what the sensor's noise explains.
+  double depth_noise_at_1m_m = 0.0015;
+  double inlier_distance_m = 0.04;
+  double inlier_noise_sigmas = 2.5;
+  double min_inlier_share = 0.7;
+  double max_rms_residual_m = 0.025;
+  double max_rms_noise_sigmas = 1.2;
+  // A facade: a vertical plane in front of the sensor.
+  double facade_distance_m = 0.05;
+  double min_facade_width_m = 2.0;
+  double min_facade_height_m = 1.5;
+  double max_facade_angle_deg = 45.0;  // its normal within this of the sensor's backward axis
+};
+
+class StructureDetector
+{
+public:
+  using Config = StructureDetectorConfig;
+
+  // Throws std::invalid_argument naming the first bad field.
+  explicit StructureDetector(const Config& config = Config());
+
+  const Config& config() const
+  {
+    return config_;
+  }
+
+  // The faced pillar in `cloud_M` (map frame) seen from `sensor_M` looking along `forward_M`
+  // (its horizontal part is used). Non-finite points are skipped.
+  DetectionResult detectPillar(const pcl::PointCloud<pcl::PointXYZ>& cloud_M,
+                               const Eigen::Vector3d& sensor_M,
+                               const Eigen::Vector3d& forward_M) const;
+  // The dominant vertical plane in front of the sensor.
+  DetectionResult detectFacade(const pcl::PointCloud<pcl::PointXYZ>& cloud_M,
+                               const Eigen::Vector3d& sensor_M,
+                               const Eigen::Vector3d& forward_M) const;
+
+private:
+  Config config_;
+};
+
+// Empty when valid; otherwise names the first bad field.
+std::string validate(const StructureDetector::Config& config);
+
+}  // namespace detection
+}  // namespace surface_teleop

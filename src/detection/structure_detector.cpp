@@ -1,0 +1,796 @@
+#include "surface_teleop/detection/structure_detector.h"
+
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace surface_teleop
+{
+namespace detection
+{
+namespace
+{
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Normals = pcl::PointCloud<pcl::Normal>;
+constexpr double kPi = 3.14159265358979323846;
+
+double deg(double degrees)
+{
+  return degrees * kPi / 180.0;
+}
+
+double wrapAngle(double a)
+{
+  return std::atan2(std::sin(a), std::cos(a));
+}
+
+Eigen::Vector2d horizontalUnit(const Eigen::Vector3d& v)
+{
+  const Eigen::Vector2d h(v.x(), v.y());
+  return h.norm() > 1e-9 ? Eigen::Vector2d(h.normalized()) : Eigen::Vector2d::UnitX();
+}
+
+double median(std::vector<double> values)
+{
+  if (values.empty())
+    return std::nan("");
+  const auto mid = values.begin() + values.size() / 2;
+  std::nth_element(values.begin(), mid, values.end());
+  return *mid;
+}
+
+double quantile(std::vector<double> values, double q)
+{
+  if (values.empty())
+    return std::nan("");
+  const auto k = values.begin() + static_cast<long>(q * static_cast<double>(values.size() - 1));
+  std::nth_element(values.begin(), k, values.end());
+  return *k;
+}
+
+// How far a point may be from the model, and the inliers' RMS a good fit stays within, for a
+// structure at `distance_m` from the sensor (the stereo noise grows as its square).
+struct Tolerance
+{
+  double inlier_m;
+  double max_rms_m;
+};
+
+Tolerance toleranceAt(double distance_m, const StructureDetector::Config& c)
+{
+  const double sigma_m = c.depth_noise_at_1m_m * distance_m * distance_m;
+  return {std::max(c.inlier_distance_m, c.inlier_noise_sigmas * sigma_m),
+          std::max(c.max_rms_residual_m, c.max_rms_noise_sigmas * sigma_m)};
+}
+
+// Distances of the cluster's points to a model -> the quality the operator sees.
+FitQuality qualityOf(const std::vector<double>& distances, const Tolerance& tolerance,
+                     const StructureDetector::Config& c)
+{
+  FitQuality q;
+  q.points = distances.size();
+  double sum_sq = 0.0;
+  for (double d : distances)
+  {
+    if (d <= tolerance.inlier_m)
+    {
+      ++q.inliers;
+      sum_sq += d * d;
+    }
+  }
+  q.inlier_share = q.points ? static_cast<double>(q.inliers) / static_cast<double>(q.points) : 0.0;
+  q.rms_residual_m = q.inliers ? std::sqrt(sum_sq / static_cast<double>(q.inliers)) : 0.0;
+  q.good = q.inlier_share >= c.min_inlier_share && q.rms_residual_m <= tolerance.max_rms_m;
+  return q;
+}
+
+Normals::Ptr normalsOf(const Cloud::Ptr& cloud, const Eigen::Vector3d& sensor_M, double radius_m)
+{
+  Normals::Ptr normals(new Normals);
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimation;
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  estimation.setSearchMethod(tree);
+  estimation.setRadiusSearch(radius_m);
+  estimation.setViewPoint(static_cast<float>(sensor_M.x()), static_cast<float>(sensor_M.y()),
+                          static_cast<float>(sensor_M.z()));
+  estimation.setInputCloud(cloud);
+  estimation.compute(*normals);
+  return normals;
+}
+
+// Finite points within range, down-sampled, the floor found and removed.
+struct Prepared
+{
+  Cloud::Ptr structure{new Cloud};
+  std::size_t input_points = 0;
+  bool floor_found = false;
+  double floor_z_m = 0.0;
+};
+
+Prepared prepare(const Cloud& cloud_M, const Eigen::Vector3d& sensor_M,
+                 const StructureDetector::Config& c)
+{
+  Prepared out;
+  out.input_points = cloud_M.size();
+  Cloud::Ptr in_range(new Cloud);
+  in_range->reserve(cloud_M.size());
+  const double max_sq = c.max_range_m * c.max_range_m;
+  for (const auto& p : cloud_M)
+  {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      continue;
+    if ((p.getVector3fMap().cast<double>() - sensor_M).squaredNorm() <= max_sq)
+      in_range->push_back(p);
+  }
+  if (in_range->empty())
+    return out;
+  Cloud::Ptr sampled(new Cloud);
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(in_range);
+  const auto leaf = static_cast<float>(c.voxel_size_m);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.filter(*sampled);
+
+  // The floor: a horizontal plane below the sensor (a low ceiling or a table top is not).
+  pcl::SACSegmentation<pcl::PointXYZ> floor_fit;
+  floor_fit.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+  floor_fit.setMethodType(pcl::SAC_RANSAC);
+  floor_fit.setAxis(Eigen::Vector3f::UnitZ());
+  floor_fit.setEpsAngle(deg(c.floor_max_tilt_deg));
+  floor_fit.setDistanceThreshold(c.floor_distance_m);
+  floor_fit.setMaxIterations(c.ransac_iterations);
+  floor_fit.setOptimizeCoefficients(true);
+  // Near the prior, the points of horizontal surfaces only: the feet of the walls around make a
+  // horizontal slab of points too, with more of them than the grazing floor.
+  Cloud::Ptr band(new Cloud);
+  for (const auto& p : *sampled)
+  {
+    if (std::abs(p.z - c.floor_prior_z_m) <= c.floor_search_band_m)
+      band->push_back(p);
+  }
+  Cloud::Ptr near_floor(new Cloud);
+  if (!band->empty())
+  {
+    const Normals::Ptr normals = normalsOf(band, sensor_M, 2.0 * c.normal_radius_m);
+    for (std::size_t i = 0; i < band->size(); ++i)
+    {
+      if (std::abs((*normals)[i].normal_z) >= std::cos(deg(30.0)))
+        near_floor->push_back((*band)[i]);
+    }
+  }
+  floor_fit.setInputCloud(near_floor);
+  pcl::PointIndices floor_inliers;
+  pcl::ModelCoefficients floor_model;
+  if (near_floor->size() >= 3)
+    floor_fit.segment(floor_inliers, floor_model);
+  if (floor_inliers.indices.size() >= static_cast<std::size_t>(c.min_cluster_points) &&
+      floor_model.values.size() == 4 && std::abs(floor_model.values[2]) > 1e-6)
+  {
+    // The inliers' median height: a slight tilt extrapolated over metres would move it.
+    std::vector<double> heights;
+    heights.reserve(floor_inliers.indices.size());
+    for (int i : floor_inliers.indices)
+      heights.push_back((*near_floor)[i].z);
+    const double z = median(heights);
+    if (z < sensor_M.z())
+    {
+      out.floor_found = true;
+      out.floor_z_m = z;
+    }
+  }
+  const double keep_above = out.floor_found ? out.floor_z_m + c.floor_clearance_m : -1e300;
+  for (const auto& p : *sampled)
+  {
+    if (p.z > keep_above)
+      out.structure->push_back(p);
+  }
+  return out;
+}
+
+std::vector<pcl::PointIndices> clustersOf(const Cloud::Ptr& cloud, double tolerance_m,
+                                          int min_points)
+{
+  std::vector<pcl::PointIndices> clusters;
+  if (cloud->size() < static_cast<std::size_t>(min_points))
+    return clusters;
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(cloud);
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> extraction;
+  extraction.setClusterTolerance(tolerance_m);
+  extraction.setMinClusterSize(min_points);
+  extraction.setMaxClusterSize(static_cast<int>(cloud->size()));
+  extraction.setSearchMethod(tree);
+  extraction.setInputCloud(cloud);
+  extraction.extract(clusters);
+  return clusters;
+}
+
+// The cluster's silhouette seen from the sensor: the tangents of the bearings of its two edges
+// relative to `view` (horizontal, unit, from the sensor), per horizontal slice trimmed by 2 %, the
+// inner quartile over the slices. Stereo places the image-space edges to a pixel, while the depth
+// of the points along them is off by decimetres (flying pixels between the pillar and the
+// background): a width from the silhouette does not depend on that depth.
+bool silhouette(const Cloud& cluster, const Eigen::Vector2d& sensor, const Eigen::Vector2d& view,
+                double slice_height_m, double* lo_t, double* hi_t)
+{
+  const Eigen::Vector2d side(-view.y(), view.x());
+  std::map<long, std::vector<double>> slices;
+  for (const auto& p : cluster)
+  {
+    const Eigen::Vector2d d = Eigen::Vector2d(p.x, p.y) - sensor;
+    const double along = d.dot(view);
+    if (along > 0.1)
+      slices[std::lround(std::floor(p.z / slice_height_m))].push_back(d.dot(side) / along);
+  }
+  std::vector<double> los, his;
+  for (const auto& [slice, values] : slices)
+  {
+    if (values.size() >= 10)
+    {
+      los.push_back(quantile(values, 0.02));
+      his.push_back(quantile(values, 0.98));
+    }
+  }
+  if (los.size() < 2)
+    return false;
+  // The matcher's foreground fattening (its windows straddle the edge) widens slices where the
+  // background is bland or out of range, and nothing narrows one: the inner quartile of the
+  // slices' edges.
+  *lo_t = quantile(los, 0.75);
+  *hi_t = quantile(his, 0.25);
+  return *hi_t > *lo_t;
+}
+
+// Round: PCL's cylinder model with normals (axis within axis_max_tilt_deg of vertical) gives the
+// direction the pillar is seen in; the circle itself comes from the silhouette's two tangents and
+// the distance of its middle (the points facing the sensor): r = D sin(h), D - r = the front's
+// distance, h the half-angle the pillar subtends. The stereo noise at 7 m (5 cm along the rays)
+// and the flying pixels at the edges pull a least-squares circle off by more than the issue's
+// 5 cm; the silhouette does not depend on them.
+std::optional<PillarFit> fitRound(const Cloud::Ptr& cluster, const Normals::Ptr& normals,
+                                  const Eigen::Vector3d& sensor_M, const Tolerance& tolerance,
+                                  const StructureDetector::Config& c)
+{
+  pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> seg;
+  seg.setModelType(pcl::SACMODEL_CYLINDER);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setNormalDistanceWeight(c.normal_distance_weight);
+  seg.setMaxIterations(c.ransac_iterations);
+  seg.setDistanceThreshold(tolerance.inlier_m);
+  seg.setRadiusLimits(c.min_pillar_radius_m, c.max_pillar_radius_m);
+  seg.setAxis(Eigen::Vector3f::UnitZ());
+  seg.setEpsAngle(deg(c.axis_max_tilt_deg));
+  seg.setOptimizeCoefficients(true);
+  seg.setInputCloud(cluster);
+  seg.setInputNormals(normals);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients model;
+  seg.segment(inliers, model);
+
+  const Eigen::Vector2d sensor(sensor_M.x(), sensor_M.y());
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const auto& p : *cluster)
+    centre += Eigen::Vector2d(p.x, p.y);
+  centre /= static_cast<double>(cluster->size());
+  if (model.values.size() == 7 && inliers.indices.size() >= 10)
+    centre = Eigen::Vector2d(model.values[0], model.values[1]);
+  const Eigen::Vector2d view = (centre - sensor).normalized();
+  const Eigen::Vector2d side(-view.y(), view.x());
+  double lo_t = 0.0, hi_t = 0.0;
+  if (!view.allFinite() || !silhouette(*cluster, sensor, view, c.slice_height_m, &lo_t, &hi_t))
+    return std::nullopt;
+  const double alpha_lo = std::atan(lo_t), alpha_hi = std::atan(hi_t);
+  const double beta = 0.5 * (alpha_lo + alpha_hi), h = 0.5 * (alpha_hi - alpha_lo);
+  std::vector<double> front;
+  for (const auto& p : *cluster)
+  {
+    const Eigen::Vector2d d = Eigen::Vector2d(p.x, p.y) - sensor;
+    if (std::abs(std::atan2(d.dot(side), d.dot(view)) - beta) <= h / 4.0)
+      front.push_back(d.norm());
+  }
+  if (front.size() < 10 || !(h > 0.0 && h < kPi / 4.0))
+    return std::nullopt;
+  const double distance = median(front) / (1.0 - std::sin(h));
+  const double r = distance * std::sin(h);
+  centre = sensor + distance * (std::cos(beta) * view + std::sin(beta) * side);
+  if (!(r >= c.min_pillar_radius_m && r <= c.max_pillar_radius_m))
+    return std::nullopt;
+
+  std::vector<double> distances;
+  distances.reserve(cluster->size());
+  for (const auto& p : *cluster)
+    distances.push_back(std::abs((Eigen::Vector2d(p.x, p.y) - centre).norm() - r));
+  PillarFit fit;
+  fit.shape = PillarShape::kRound;
+  fit.axis_point_m = Eigen::Vector3d(centre.x(), centre.y(), 0.0);
+  fit.radius_m = r;
+  fit.side_m = 2.0 * r;
+  fit.quality = qualityOf(distances, tolerance, c);
+  return fit;
+}
+
+// Vertical planes of a cluster, the largest first (PCL's plane model parallel to z).
+struct VerticalPlane
+{
+  Eigen::Vector2d normal;  // horizontal, unit
+  std::vector<int> inliers;
+};
+
+std::optional<VerticalPlane> largestVerticalPlane(const Cloud::Ptr& cloud,
+                                                  const std::vector<int>& indices,
+                                                  double threshold_m,
+                                                  const StructureDetector::Config& c)
+{
+  if (indices.size() < 20)
+    return std::nullopt;
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setModelType(pcl::SACMODEL_PARALLEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setAxis(Eigen::Vector3f::UnitZ());
+  seg.setEpsAngle(deg(c.axis_max_tilt_deg));
+  seg.setDistanceThreshold(threshold_m);
+  seg.setMaxIterations(c.ransac_iterations);
+  seg.setOptimizeCoefficients(true);
+  seg.setInputCloud(cloud);
+  seg.setIndices(pcl::IndicesPtr(new std::vector<int>(indices)));
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients model;
+  seg.segment(inliers, model);
+  if (model.values.size() != 4 || inliers.indices.size() < 20)
+    return std::nullopt;
+  const Eigen::Vector2d n(model.values[0], model.values[1]);
+  if (n.norm() < 1e-6)
+    return std::nullopt;
+  return VerticalPlane{n.normalized(), inliers.indices};
+}
+
+// Square: the pillar's faces are its largest vertical planes (one, or two at right angles, from
+// one viewpoint); the first gives the section's orientation. Each face seen gives its plane
+// (median depth) and the extent of the section along it (the median over horizontal slices of
+// the slice's extent: robust to a guard at the foot, to ragged edges and to rows the stereo
+// missed). One face seen face-on leaves the depth of the section unseen: it is taken equal to
+// the width (a square section, as the issue specifies for the pillar).
+std::optional<PillarFit> fitSquare(const Cloud::Ptr& cluster, const Eigen::Vector3d& sensor_M,
+                                   const Tolerance& tolerance, const StructureDetector::Config& c)
+{
+  std::vector<int> all(cluster->size());
+  std::iota(all.begin(), all.end(), 0);
+  const auto first = largestVerticalPlane(cluster, all, tolerance.inlier_m, c);
+  if (!first || first->inliers.size() < c.min_face_share * cluster->size())
+    return std::nullopt;
+  std::vector<bool> used(cluster->size(), false);
+  for (int i : first->inliers)
+    used[i] = true;
+  std::vector<int> rest;
+  for (int i : all)
+  {
+    if (!used[i])
+      rest.push_back(i);
+  }
+  auto second = largestVerticalPlane(cluster, rest, tolerance.inlier_m, c);
+  if (second && (std::abs(second->normal.dot(first->normal)) > std::sin(deg(15.0)) ||
+                 second->inliers.size() < c.min_face_share * cluster->size()))
+    second.reset();
+
+  // Outward normals (towards the sensor, which sees the outside).
+  const Eigen::Vector2d sensor(sensor_M.x(), sensor_M.y());
+  auto point2 = [&](int i) { return Eigen::Vector2d((*cluster)[i].x, (*cluster)[i].y); };
+  auto outward = [&](const VerticalPlane& plane)
+  {
+    const Eigen::Vector2d on = point2(plane.inliers.front());
+    return (sensor - on).dot(plane.normal) >= 0.0 ? plane.normal : Eigen::Vector2d(-plane.normal);
+  };
+  const Eigen::Vector2d a = outward(*first);  // the first face's outward normal
+  Eigen::Vector2d b(-a.y(), a.x());
+  if (second && outward(*second).dot(b) < 0.0)
+    b = -b;  // b: the second face's outward normal when there is one
+
+  // Extent along `axis` of a face (its tangent), per slice.
+  auto extent =
+      [&](const std::vector<int>& face, const Eigen::Vector2d& axis, double* lo, double* hi)
+  {
+    std::map<long, std::vector<double>> slices;
+    for (int i : face)
+      slices[std::lround(std::floor((*cluster)[i].z / c.slice_height_m))].push_back(
+          point2(i).dot(axis));
+    std::vector<double> los, his;
+    for (const auto& [slice, values] : slices)
+    {
+      // 2 % trimmed: a stray point off the edge does not widen the slice.
+      if (values.size() >= 10)
+      {
+        los.push_back(quantile(values, 0.02));
+        his.push_back(quantile(values, 0.98));
+      }
+    }
+    if (los.size() < 2)
+      return false;
+    *lo = median(los);
+    *hi = median(his);
+    return *hi > *lo;
+  };
+  auto planeOffset = [&](const std::vector<int>& face, const Eigen::Vector2d& n)
+  {
+    std::vector<double> s;
+    s.reserve(face.size());
+    for (int i : face)
+      s.push_back(point2(i).dot(n));
+    return median(s);
+  };
+
+  // The first face spans the section along b, the second (if any) along a. Seen alone, the face
+  // is the silhouette, at the face's distance.
+  const double offset_a = planeOffset(first->inliers, a);
+  const double face_distance = sensor.dot(a) - offset_a;
+  double lo_t = 0.0, hi_t = 0.0;
+  if (face_distance <= 0.0 || !silhouette(*cluster, sensor, -a, c.slice_height_m, &lo_t, &hi_t))
+    return std::nullopt;
+  // -a's left is -b: the tangents measure along -b.
+  double lo_b = sensor.dot(b) - face_distance * hi_t, hi_b = sensor.dot(b) - face_distance * lo_t;
+  // A side face is seen only from beyond its plane: from between the first face's ends, the
+  // "face" is the flying pixels along the pillar's silhouette (stereo depth edges), spread along
+  // the rays.
+  if (second &&
+      (sensor.dot(b) < hi_b || planeOffset(second->inliers, b) < hi_b - tolerance.inlier_m))
+    second.reset();
+  double lo_a = 0, hi_a = 0;
+  double side_a = hi_b - lo_b;
+  double centre_a = offset_a - side_a / 2.0;
+  if (second)
+  {
+    // Two faces: the silhouette spans both; each face's own points give its extent.
+    if (!extent(first->inliers, b, &lo_b, &hi_b) || !extent(second->inliers, a, &lo_a, &hi_a))
+      return std::nullopt;
+    side_a = hi_a - lo_a;
+    centre_a = 0.5 * (lo_a + hi_a);
+  }
+  const double side_b = hi_b - lo_b;
+  const double centre_b = 0.5 * (lo_b + hi_b);
+  const double radius = 0.5 * std::hypot(side_a, side_b);
+  if (!(radius >= c.min_pillar_radius_m && radius <= c.max_pillar_radius_m))
+    return std::nullopt;
+
+  std::vector<double> distances;
+  distances.reserve(cluster->size());
+  const Eigen::Vector2d half(side_a / 2.0, side_b / 2.0);
+  for (std::size_t i = 0; i < cluster->size(); ++i)
+  {
+    const Eigen::Vector2d xy = point2(static_cast<int>(i));
+    const Eigen::Vector2d q(std::abs(xy.dot(a) - centre_a), std::abs(xy.dot(b) - centre_b));
+    const Eigen::Vector2d outside = (q - half).cwiseMax(0.0);
+    distances.push_back(outside.squaredNorm() > 0.0 ? outside.norm()
+                                                    : std::min(half.x() - q.x(), half.y() - q.y()));
+  }
+  PillarFit fit;
+  fit.shape = PillarShape::kSquare;
+  const Eigen::Vector2d centre = centre_a * a + centre_b * b;
+  fit.axis_point_m = Eigen::Vector3d(centre.x(), centre.y(), 0.0);
+  fit.radius_m = radius;
+  fit.side_m = 0.5 * (side_a + side_b);
+  // A face normal's direction modulo 90 deg, in [-pi/4, pi/4).
+  const double yaw = std::atan2(a.y(), a.x());
+  fit.yaw_rad = yaw - kPi / 2.0 * std::floor((yaw + kPi / 4.0) / (kPi / 2.0));
+  fit.quality = qualityOf(distances, tolerance, c);
+  return fit;
+}
+
+// The better of two fits of one cluster: more inliers; within 5 % of each other, the smaller
+// residual.
+const PillarFit& better(const PillarFit& x, const PillarFit& y)
+{
+  if (std::abs(x.quality.inlier_share - y.quality.inlier_share) > 0.05)
+    return x.quality.inlier_share > y.quality.inlier_share ? x : y;
+  return x.quality.rms_residual_m <= y.quality.rms_residual_m ? x : y;
+}
+
+std::string describe(const PillarFit& fit)
+{
+  std::ostringstream out;
+  out.precision(3);
+  out << (fit.shape == PillarShape::kSquare ? "square" : "round") << " pillar at ("
+      << fit.axis_point_m.x() << ", " << fit.axis_point_m.y() << "), radius " << fit.radius_m
+      << " m, " << static_cast<int>(std::lround(100.0 * fit.quality.inlier_share))
+      << " % inliers, RMS " << 100.0 * fit.quality.rms_residual_m << " cm"
+      << (fit.quality.good ? "" : ": POOR FIT");
+  return out.str();
+}
+}  // namespace
+
+std::string validate(const StructureDetector::Config& c)
+{
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(c.voxel_size_m))
+    return "voxel_size_m must be > 0";
+  if (!positive(c.max_range_m))
+    return "max_range_m must be > 0";
+  if (!positive(c.floor_distance_m))
+    return "floor_distance_m must be > 0";
+  if (!(c.floor_max_tilt_deg > 0.0 && c.floor_max_tilt_deg < 45.0))
+    return "floor_max_tilt_deg must be in (0, 45)";
+  if (!std::isfinite(c.floor_prior_z_m))
+    return "floor_prior_z_m must be finite";
+  if (!positive(c.floor_search_band_m))
+    return "floor_search_band_m must be > 0";
+  if (!(c.floor_clearance_m >= 0.0))
+    return "floor_clearance_m must be >= 0";
+  if (!positive(c.cluster_tolerance_m))
+    return "cluster_tolerance_m must be > 0";
+  if (c.min_cluster_points < 10)
+    return "min_cluster_points must be >= 10";
+  if (!positive(c.min_pillar_height_m))
+    return "min_pillar_height_m must be > 0";
+  if (!positive(c.min_pillar_radius_m) || !(c.max_pillar_radius_m > c.min_pillar_radius_m))
+    return "min_pillar_radius_m and max_pillar_radius_m must satisfy 0 < min < max";
+  if (!(c.max_pillar_width_m >= 2.0 * c.min_pillar_radius_m))
+    return "max_pillar_width_m must be >= 2 min_pillar_radius_m";
+  if (!(c.max_bearing_deg > 0.0 && c.max_bearing_deg <= 90.0))
+    return "max_bearing_deg must be in (0, 90]";
+  if (!positive(c.normal_radius_m))
+    return "normal_radius_m must be > 0";
+  if (!(c.axis_max_tilt_deg > 0.0 && c.axis_max_tilt_deg < 45.0))
+    return "axis_max_tilt_deg must be in (0, 45)";
+  if (!(c.normal_distance_weight >= 0.0 && c.normal_distance_weight <= 1.0))
+    return "normal_distance_weight must be in [0, 1]";
+  if (c.ransac_iterations < 1)
+    return "ransac_iterations must be >= 1";
+  if (!(c.min_face_share > 0.0 && c.min_face_share < 1.0))
+    return "min_face_share must be in (0, 1)";
+  if (!positive(c.slice_height_m))
+    return "slice_height_m must be > 0";
+  if (!(std::isfinite(c.depth_noise_at_1m_m) && c.depth_noise_at_1m_m >= 0.0))
+    return "depth_noise_at_1m_m must be >= 0";
+  if (!positive(c.inlier_distance_m))
+    return "inlier_distance_m must be > 0";
+  if (!positive(c.inlier_noise_sigmas) || !positive(c.max_rms_noise_sigmas))
+    return "inlier_noise_sigmas and max_rms_noise_sigmas must be > 0";
+  if (!(c.min_inlier_share >= 0.0 && c.min_inlier_share <= 1.0))
+    return "min_inlier_share must be in [0, 1]";
+  if (!positive(c.max_rms_residual_m))
+    return "max_rms_residual_m must be > 0";
+  if (!positive(c.facade_distance_m))
+    return "facade_distance_m must be > 0";
+  if (!positive(c.min_facade_width_m) || !positive(c.min_facade_height_m))
+    return "min_facade_width_m and min_facade_height_m must be > 0";
+  if (!(c.max_facade_angle_deg > 0.0 && c.max_facade_angle_deg <= 90.0))
+    return "max_facade_angle_deg must be in (0, 90]";
+  return "";
+}
+
+StructureDetector::StructureDetector(const Config& config) : config_(config)
+{
+  const std::string error = validate(config_);
+  if (!error.empty())
+    throw std::invalid_argument("StructureDetector::Config: " + error);
+}
+
+DetectionResult StructureDetector::detectPillar(const pcl::PointCloud<pcl::PointXYZ>& cloud_M,
+                                                const Eigen::Vector3d& sensor_M,
+                                                const Eigen::Vector3d& forward_M) const
+{
+  const Config& c = config_;
+  DetectionResult result;
+  const Prepared prepared = prepare(cloud_M, sensor_M, c);
+  result.input_points = prepared.input_points;
+  result.structure_points = prepared.structure->size();
+  result.floor_found = prepared.floor_found;
+  result.floor_z_m = prepared.floor_z_m;
+  if (!prepared.floor_found)
+  {
+    result.summary = "no pillar: no floor in view (" + std::to_string(result.input_points) +
+                     " points) to stand it on";
+    return result;
+  }
+  const auto clusters = clustersOf(prepared.structure, c.cluster_tolerance_m, c.min_cluster_points);
+  result.clusters = clusters.size();
+  const Eigen::Vector2d forward = horizontalUnit(forward_M);
+  const Eigen::Vector2d sensor(sensor_M.x(), sensor_M.y());
+  auto bearingOf = [&](const Eigen::Vector2d& point)
+  {
+    const Eigen::Vector2d to = point - sensor;
+    return std::atan2(forward.x() * to.y() - forward.y() * to.x(), forward.dot(to));
+  };
+
+  // Tall, narrow clusters in front, the most faced first.
+  struct Candidate
+  {
+    Cloud::Ptr cloud;
+    double bearing_rad;
+    double distance_m;
+    double top_z_m;
+  };
+  std::vector<Candidate> candidates;
+  for (const auto& indices : clusters)
+  {
+    Cloud::Ptr cluster(new Cloud);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo, sum = Eigen::Vector3d::Zero();
+    for (int i : indices.indices)
+    {
+      const auto& p = (*prepared.structure)[i];
+      cluster->push_back(p);
+      const Eigen::Vector3d v = p.getVector3fMap().cast<double>();
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+      sum += v;
+    }
+    if (hi.z() - prepared.floor_z_m < c.min_pillar_height_m)
+      continue;
+    if (std::max(hi.x() - lo.x(), hi.y() - lo.y()) > c.max_pillar_width_m)
+      continue;
+    const Eigen::Vector3d mean = sum / static_cast<double>(cluster->size());
+    const double bearing = bearingOf(mean.head<2>());
+    if (std::abs(bearing) > deg(c.max_bearing_deg))
+      continue;
+    candidates.push_back({cluster, bearing, (mean.head<2>() - sensor).norm(), hi.z()});
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& x, const Candidate& y)
+            { return std::abs(x.bearing_rad) < std::abs(y.bearing_rad); });
+
+  for (const Candidate& candidate : candidates)
+  {
+    const Tolerance tolerance = toleranceAt(candidate.distance_m, c);
+    const Normals::Ptr normals = normalsOf(candidate.cloud, sensor_M, c.normal_radius_m);
+    const auto square = fitSquare(candidate.cloud, sensor_M, tolerance, c);
+    const auto round = fitRound(candidate.cloud, normals, sensor_M, tolerance, c);
+    if (!round && !square)
+      continue;
+    PillarFit fit = round && square ? better(*round, *square) : round ? *round : *square;
+    fit.axis_point_m.z() = prepared.floor_z_m;
+    fit.height_m = candidate.top_z_m - prepared.floor_z_m;
+    fit.bearing_rad = bearingOf(fit.axis_point_m.head<2>());
+    result.pillar = fit;
+    result.summary = describe(fit);
+    return result;
+  }
+  std::ostringstream out;
+  out << "no pillar: " << clusters.size() << " objects on the floor, none at least "
+      << c.min_pillar_height_m << " m tall, at most " << c.max_pillar_width_m
+      << " m wide and within " << c.max_bearing_deg << " deg of the heading";
+  if (!candidates.empty())
+    out << " that fits a round or square section";
+  result.summary = out.str();
+  return result;
+}
+
+DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::PointXYZ>& cloud_M,
+                                                const Eigen::Vector3d& sensor_M,
+                                                const Eigen::Vector3d& forward_M) const
+{
+  const Config& c = config_;
+  DetectionResult result;
+  const Prepared prepared = prepare(cloud_M, sensor_M, c);
+  result.input_points = prepared.input_points;
+  result.structure_points = prepared.structure->size();
+  result.floor_found = prepared.floor_found;
+  result.floor_z_m = prepared.floor_z_m;
+  const Eigen::Vector2d backward = -horizontalUnit(forward_M);
+
+  // Vertical planes, the largest first; up to three are tried (a side wall or a rack in front
+  // may be larger than the facade faced).
+  // The plane's tolerances at the typical range of what is in view.
+  std::vector<double> ranges;
+  ranges.reserve(prepared.structure->size());
+  for (const auto& p : *prepared.structure)
+    ranges.push_back((p.getVector3fMap().cast<double>() - sensor_M).norm());
+  const Tolerance tolerance = toleranceAt(ranges.empty() ? 0.0 : median(ranges), c);
+  const double plane_threshold_m = std::max(c.facade_distance_m, tolerance.inlier_m);
+
+  Cloud::Ptr remaining(new Cloud(*prepared.structure));
+  std::optional<FacadeFit> best;
+  for (int attempt = 0; attempt < 3 && remaining->size() >= 3; ++attempt)
+  {
+    pcl::SACSegmentation<pcl::PointXYZ> seg;
+    seg.setModelType(pcl::SACMODEL_PARALLEL_PLANE);
+    seg.setMethodType(pcl::SAC_RANSAC);
+    seg.setAxis(Eigen::Vector3f::UnitZ());
+    seg.setEpsAngle(deg(c.axis_max_tilt_deg));
+    seg.setDistanceThreshold(plane_threshold_m);
+    seg.setMaxIterations(c.ransac_iterations);
+    seg.setOptimizeCoefficients(true);
+    seg.setInputCloud(remaining);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients model;
+    seg.segment(inliers, model);
+    if (model.values.size() != 4 ||
+        inliers.indices.size() < static_cast<std::size_t>(c.min_cluster_points))
+      break;
+
+    Cloud::Ptr plane_points(new Cloud);
+    Cloud::Ptr rest(new Cloud);
+    std::vector<bool> is_inlier(remaining->size(), false);
+    for (int i : inliers.indices)
+      is_inlier[i] = true;
+    for (std::size_t i = 0; i < remaining->size(); ++i)
+      (is_inlier[i] ? plane_points : rest)->push_back((*remaining)[i]);
+    remaining = rest;
+
+    Eigen::Vector2d n(model.values[0], model.values[1]);
+    if (n.norm() < 1e-6)
+      continue;
+    n.normalize();
+    // The plane's largest connected piece: coplanar objects elsewhere are not the facade.
+    const auto pieces = clustersOf(plane_points, 2.0 * c.cluster_tolerance_m, c.min_cluster_points);
+    if (pieces.empty())
+      continue;
+    const auto& piece = *std::max_element(pieces.begin(), pieces.end(),
+                                          [](const pcl::PointIndices& x, const pcl::PointIndices& y)
+                                          { return x.indices.size() < y.indices.size(); });
+    std::vector<double> depth, along, up;
+    const Eigen::Vector2d u1(-n.y(), n.x());
+    for (int i : piece.indices)
+    {
+      const auto& p = (*plane_points)[i];
+      depth.push_back(Eigen::Vector2d(p.x, p.y).dot(n));
+      along.push_back(Eigen::Vector2d(p.x, p.y).dot(u1));
+      up.push_back(p.z);
+    }
+    const double offset = median(depth);
+    const double sensor_side = Eigen::Vector2d(sensor_M.x(), sensor_M.y()).dot(n) - offset;
+    FacadeFit fit;
+    const Eigen::Vector2d towards = sensor_side >= 0.0 ? n : Eigen::Vector2d(-n);
+    if (std::acos(std::clamp(towards.dot(backward), -1.0, 1.0)) > deg(c.max_facade_angle_deg))
+      continue;
+    const double a_lo = quantile(along, 0.01), a_hi = quantile(along, 0.99);
+    const double z_lo = quantile(up, 0.01), z_hi = quantile(up, 0.99);
+    fit.width_m = a_hi - a_lo;
+    fit.height_m = z_hi - z_lo;
+    if (fit.width_m < c.min_facade_width_m || fit.height_m < c.min_facade_height_m)
+      continue;
+    fit.normal = Eigen::Vector3d(towards.x(), towards.y(), 0.0);
+    fit.u1 = Eigen::Vector3d::UnitZ().cross(fit.normal);  // u1 x z = normal
+    const Eigen::Vector2d mid = offset * n + 0.5 * (a_lo + a_hi) * u1;
+    fit.centre_m = Eigen::Vector3d(mid.x(), mid.y(), 0.5 * (z_lo + z_hi));
+    fit.distance_m = std::abs(sensor_side);
+
+    // Quality: every structure point in front of or behind the fitted rectangle, within 0.3 m.
+    std::vector<double> distances;
+    for (const auto& p : *prepared.structure)
+    {
+      const Eigen::Vector2d xy(p.x, p.y);
+      const double s = xy.dot(u1);
+      const double d = std::abs(xy.dot(n) - offset);
+      if (s >= a_lo && s <= a_hi && p.z >= z_lo && p.z <= z_hi && d <= 0.3)
+        distances.push_back(d);
+    }
+    fit.quality = qualityOf(distances, tolerance, c);
+    if (!best || fit.quality.inliers > best->quality.inliers)
+      best = fit;
+  }
+  result.facade = best;
+  std::ostringstream out;
+  out.precision(3);
+  if (best)
+  {
+    out << "facade " << best->distance_m << " m ahead, " << best->width_m << " m x "
+        << best->height_m << " m, "
+        << static_cast<int>(std::lround(100.0 * best->quality.inlier_share)) << " % inliers, RMS "
+        << 100.0 * best->quality.rms_residual_m << " cm"
+        << (best->quality.good ? "" : ": POOR FIT");
+  }
+  else
+  {
+    out << "no facade: no vertical plane at least " << c.min_facade_width_m << " m x "
+        << c.min_facade_height_m << " m facing the sensor in " << result.structure_points
+        << " points";
+  }
+  result.summary = out.str();
+  return result;
+}
+
+}  // namespace detection
+}  // namespace surface_teleop
