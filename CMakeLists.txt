@@ -13,9 +13,10 @@ find_package(catkin REQUIRED COMPONENTS
   diagnostic_msgs tf2 tf2_ros tf2_eigen tf2_geometry_msgs message_generation)
 find_package(Eigen3 REQUIRED)
 
-add_message_files(FILES TeleopCommand.msg ControllerStatus.msg VoStatus.msg EstimatorStatus.msg)
+add_message_files(FILES TeleopCommand.msg ControllerStatus.msg VoStatus.msg EstimatorStatus.msg
+                  SurfaceCandidate.msg)
 add_service_files(FILES SetSurface.srv SDKControlAuthority.srv DroneTaskControl.srv
-                  DroneArmControl.srv)
+                  DroneArmControl.srv AcceptCandidate.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(

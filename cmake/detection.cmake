@@ -25,3 +25,12 @@ surface_teleop_ros_library(surface_teleop_detection_ros
   LIBS surface_teleop_ros surface_teleop_detection)
 surface_teleop_node(cylinder_detector SOURCES src/nodes/cylinder_detector_node.cpp
                     LIBS surface_teleop_detection_ros)
+
+# On the ground in the simulated warehouse (candidate, accuracy, Reject, Accept), and in a scene
+# without a pillar (no candidate).
+surface_teleop_rostest_script(cylinder_detector
+                              DEPENDS cylinder_detector surface_controller m100_sim stereo_depth
+                                      ground_truth_localization)
+surface_teleop_rostest_script(cylinder_detector ARGS expect:=none test_scene:=no_pillar
+                              DEPENDS cylinder_detector surface_controller m100_sim stereo_depth
+                                      ground_truth_localization)

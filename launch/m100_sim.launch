@@ -10,6 +10,8 @@
        default="$(find surface_teleop)/config/ground_truth_localization.yaml"/>
   <arg name="camera" default="true" doc="true | false: the simulated stereo pair (/stereo/*)"/>
   <arg name="scene" default="warehouse" doc="config/scenes/SCENE.yaml, what the camera sees"/>
+  <arg name="scene_file" default="$(find surface_teleop)/config/scenes/$(arg scene).yaml"
+       doc="any scene YAML (doc/scenes.md); overrides scene"/>
   <arg name="scene_origin" default="cylinder"
        doc="cylinder | plane | tunnel: which mission's structure stands at the map origin"/>
 
@@ -20,7 +22,7 @@
     <rosparam command="load" file="$(arg config)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="camera/enabled" value="$(arg camera)"/>
-    <param name="camera/scene_file" value="$(find surface_teleop)/config/scenes/$(arg scene).yaml"/>
+    <param name="camera/scene_file" value="$(arg scene_file)"/>
     <param name="camera/scene_origin" value="$(arg scene_origin)"/>
   </node>
 

@@ -20,6 +20,11 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="camera" default="true" doc="sim: render the stereo pair (the VO needs it)"/>
   <arg name="perception" default="true" doc="stereo_depth on the stereo pair"/>
+  <arg name="detector" default="false"
+       doc="cylinder_detector on stereo_depth's cloud: proposes the surface before take-off"/>
+  <arg name="detector_config" default="$(find surface_teleop)/config/cylinder_detector.yaml"/>
+  <arg name="scene_file" default="$(find surface_teleop)/config/scenes/warehouse.yaml"
+       doc="sim: what the camera sees (doc/scenes.md)"/>
 
   <group if="$(eval autopilot == 'sim')">
     <include file="$(find surface_teleop)/launch/m100_sim.launch">
@@ -29,6 +34,7 @@
       <arg name="camera" value="$(eval str(camera).lower() == 'true' or localization == 'vo')"/>
       <!-- the warehouse has the three missions' structures; scene_origin says which is here -->
       <arg name="scene_origin" value="$(arg scene_origin)"/>
+      <arg name="scene_file" value="$(arg scene_file)"/>
     </include>
     <rosparam if="$(eval initial_pose_file != '')" ns="m100_sim" command="load"
               file="$(arg initial_pose_file)"/>
@@ -47,6 +53,11 @@
 
   <node if="$(arg perception)" pkg="surface_teleop" type="stereo_depth" name="stereo_depth"
         output="screen"/>
+
+  <node if="$(eval str(perception).lower() == 'true' and str(detector).lower() == 'true')" pkg="surface_teleop" type="cylinder_detector"
+        name="cylinder_detector" output="screen">
+    <rosparam command="load" file="$(arg detector_config)"/>
+  </node>
 
   <node pkg="surface_teleop" type="surface_controller" name="surface_controller" output="screen"
         required="true">

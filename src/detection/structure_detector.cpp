@@ -222,11 +222,11 @@ std::vector<pcl::PointIndices> clustersOf(const Cloud::Ptr& cloud, double tolera
 
 // The cluster's silhouette seen from the sensor: the tangents of the bearings of its two edges
 // relative to `view` (horizontal, unit, from the sensor), per horizontal slice trimmed by 2 %, the
-// inner quartile over the slices. Stereo places the image-space edges to a pixel, while the depth
+// median over the slices. Stereo places the image-space edges to a pixel, while the depth
 // of the points along them is off by decimetres (flying pixels between the pillar and the
 // background): a width from the silhouette does not depend on that depth.
 bool silhouette(const Cloud& cluster, const Eigen::Vector2d& sensor, const Eigen::Vector2d& view,
-                double slice_height_m, double* lo_t, double* hi_t)
+                double slice_height_m, double fattening_rad, double* lo_t, double* hi_t)
 {
   const Eigen::Vector2d side(-view.y(), view.x());
   std::map<long, std::vector<double>> slices;
@@ -248,11 +248,10 @@ bool silhouette(const Cloud& cluster, const Eigen::Vector2d& sensor, const Eigen
   }
   if (los.size() < 2)
     return false;
-  // The matcher's foreground fattening (its windows straddle the edge) widens slices where the
-  // background is bland or out of range, and nothing narrows one: the inner quartile of the
-  // slices' edges.
-  *lo_t = quantile(los, 0.75);
-  *hi_t = quantile(his, 0.25);
+  // The matcher's windows straddle a depth edge and give the background next to it the
+  // foreground's disparity (foreground fattening): each edge is moved back by that angle.
+  *lo_t = std::tan(std::atan(median(los)) + fattening_rad);
+  *hi_t = std::tan(std::atan(median(his)) - fattening_rad);
   return *hi_t > *lo_t;
 }
 
@@ -292,7 +291,8 @@ std::optional<PillarFit> fitRound(const Cloud::Ptr& cluster, const Normals::Ptr&
   const Eigen::Vector2d view = (centre - sensor).normalized();
   const Eigen::Vector2d side(-view.y(), view.x());
   double lo_t = 0.0, hi_t = 0.0;
-  if (!view.allFinite() || !silhouette(*cluster, sensor, view, c.slice_height_m, &lo_t, &hi_t))
+  if (!view.allFinite() || !silhouette(*cluster, sensor, view, c.slice_height_m,
+                                       c.silhouette_fattening_rad, &lo_t, &hi_t))
     return std::nullopt;
   const double alpha_lo = std::atan(lo_t), alpha_hi = std::atan(hi_t);
   const double beta = 0.5 * (alpha_lo + alpha_hi), h = 0.5 * (alpha_hi - alpha_lo);
@@ -438,7 +438,8 @@ std::optional<PillarFit> fitSquare(const Cloud::Ptr& cluster, const Eigen::Vecto
   const double offset_a = planeOffset(first->inliers, a);
   const double face_distance = sensor.dot(a) - offset_a;
   double lo_t = 0.0, hi_t = 0.0;
-  if (face_distance <= 0.0 || !silhouette(*cluster, sensor, -a, c.slice_height_m, &lo_t, &hi_t))
+  if (face_distance <= 0.0 ||
+      !silhouette(*cluster, sensor, -a, c.slice_height_m, c.silhouette_fattening_rad, &lo_t, &hi_t))
     return std::nullopt;
   // -a's left is -b: the tangents measure along -b.
   double lo_b = sensor.dot(b) - face_distance * hi_t, hi_b = sensor.dot(b) - face_distance * lo_t;
@@ -552,6 +553,8 @@ std::string validate(const StructureDetector::Config& c)
     return "min_face_share must be in (0, 1)";
   if (!positive(c.slice_height_m))
     return "slice_height_m must be > 0";
+  if (!(c.silhouette_fattening_rad >= 0.0 && c.silhouette_fattening_rad < 0.1))
+    return "silhouette_fattening_rad must be in [0, 0.1)";
   if (!(std::isfinite(c.depth_noise_at_1m_m) && c.depth_noise_at_1m_m >= 0.0))
     return "depth_noise_at_1m_m must be >= 0";
   if (!positive(c.inlier_distance_m))

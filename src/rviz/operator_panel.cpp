@@ -1,11 +1,13 @@
 #include "surface_teleop/rviz/operator_panel.h"
 
 #include <std_srvs/Trigger.h>
+#include <surface_teleop/AcceptCandidate.h>
 #include <surface_teleop/EstimatorStatus.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 #include <pluginlib/class_list_macros.hpp>
 
 #include <QCoreApplication>
+#include <QDoubleSpinBox>
 #include <QFormLayout>
 #include <QGridLayout>
 #include <QGroupBox>
@@ -128,13 +130,51 @@ OperatorPanel::OperatorPanel(QWidget* parent)
   answer_label_->setWordWrap(true);
   layout->addWidget(answer_label_);
 
-  // Reserved for the perception issue: the operator validates (or rejects) the cylinder that
-  // cylinder_detector proposes before it becomes the virtual surface.
+  // The cylinder_detector's proposal (issue 9): the operator validates or rejects it before it
+  // becomes the virtual surface; nothing changes the surface without Accept.
   detected_cylinder_group_ = new QGroupBox("Detected cylinder");
   detected_cylinder_group_->setObjectName("detected_cylinder");
-  auto* detected_layout = new QVBoxLayout(detected_cylinder_group_);
-  detected_layout->addWidget(new QLabel("Validation of a detected cylinder: not available yet."));
-  detected_cylinder_group_->setEnabled(false);
+  auto* detected_form = new QFormLayout(detected_cylinder_group_);
+  candidate_status_label_ = new QLabel(coloured("no candidate", "black"));
+  candidate_status_label_->setWordWrap(true);
+  candidate_structure_label_ = new QLabel("-");
+  candidate_structure_label_->setWordWrap(true);
+  candidate_fit_label_ = new QLabel("-");
+  candidate_surface_label_ = new QLabel("-");
+  candidate_surface_label_->setWordWrap(true);
+  standoff_box_ = new QDoubleSpinBox;
+  standoff_box_->setObjectName("candidate_standoff");
+  standoff_box_->setRange(0.5, 20.0);
+  standoff_box_->setSingleStep(0.1);
+  standoff_box_->setDecimals(2);
+  standoff_box_->setSuffix(" m");
+  connect(standoff_box_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this,
+          [this](double)
+          {
+            standoff_set_by_operator_ = true;
+            if (last_candidate_)
+              onCandidate(last_candidate_);
+          });
+  detected_form->addRow("Detector:", candidate_status_label_);
+  detected_form->addRow("Structure:", candidate_structure_label_);
+  detected_form->addRow("Fit:", candidate_fit_label_);
+  detected_form->addRow("Stand-off:", standoff_box_);
+  detected_form->addRow("Surface:", candidate_surface_label_);
+  auto* decision = new QGridLayout;
+  accept_button_ = new QPushButton("&Accept");
+  accept_button_->setObjectName("candidate_accept");
+  reject_button_ = new QPushButton("&Reject");
+  reject_button_->setObjectName("candidate_reject");
+  connect(accept_button_, &QPushButton::clicked, this, [this] { decideCandidate(true); });
+  connect(reject_button_, &QPushButton::clicked, this, [this] { decideCandidate(false); });
+  accept_button_->setEnabled(false);
+  reject_button_->setEnabled(false);
+  decision->addWidget(accept_button_, 0, 0);
+  decision->addWidget(reject_button_, 0, 1);
+  detected_form->addRow(decision);
+  candidate_answer_label_ = new QLabel("");
+  candidate_answer_label_->setWordWrap(true);
+  detected_form->addRow(candidate_answer_label_);
   layout->addWidget(detected_cylinder_group_);
   layout->addStretch(1);
 
@@ -160,6 +200,8 @@ void OperatorPanel::load(const rviz::Config& config)
   QString ns;
   if (config.mapGetString("Controller", &ns) && !ns.isEmpty())
     controller_ns_ = ns.toStdString();
+  if (config.mapGetString("Detector", &ns) && !ns.isEmpty())
+    detector_ns_ = ns.toStdString();
   float timeout = 0.0f;
   if (config.mapGetFloat("Service Timeout", &timeout) && timeout > 0.0f)
     service_timeout_s_ = timeout;
@@ -171,6 +213,7 @@ void OperatorPanel::save(rviz::Config config) const
 {
   rviz::Panel::save(config);
   config.mapSetValue("Controller", QString::fromStdString(controller_ns_));
+  config.mapSetValue("Detector", QString::fromStdString(detector_ns_));
   config.mapSetValue("Service Timeout", service_timeout_s_);
 }
 
@@ -182,6 +225,9 @@ void OperatorPanel::subscribe()
     return;
   status_sub_ = nh_.subscribe(topic, 5, &OperatorPanel::onStatus, this);
   last_status_.reset();
+  candidate_sub_ = nh_.subscribe(nh_.resolveName(detector_ns_ + "/candidate"), 2,
+                                 &OperatorPanel::onCandidate, this);
+  last_candidate_.reset();
   shown_surface_type_ = 255;
   ROS_INFO("surface_teleop/OperatorPanel: watching %s", topic.c_str());
 }
@@ -323,6 +369,129 @@ void OperatorPanel::showAnswer(Mission mission, const QString& text, bool succes
   mission_buttons_[mission]->setEnabled(true);
   answer_label_->setText(coloured(text, success ? "green" : "red"));
   ROS_INFO("surface_teleop/OperatorPanel: %s", text.toStdString().c_str());
+}
+
+void OperatorPanel::onCandidate(const SurfaceCandidate::ConstPtr& msg)
+{
+  last_candidate_ = msg;
+  const bool found = msg->type != SurfaceCandidate::TYPE_NONE;
+  if (found && !standoff_set_by_operator_)
+  {
+    const QSignalBlocker block(standoff_box_);
+    standoff_box_->setValue(msg->default_standoff);
+  }
+  const QString status = QString::fromStdString(msg->status);
+  candidate_status_label_->setText(found ? QString("candidate %1").arg(msg->id)
+                                         : coloured(status, "black"));
+  accept_button_->setEnabled(found && msg->good_fit);
+  reject_button_->setEnabled(found);
+  if (!found)
+  {
+    candidate_structure_label_->setText("-");
+    candidate_fit_label_->setText("-");
+    candidate_surface_label_->setText("-");
+    return;
+  }
+  const double standoff = standoff_box_->value();
+  if (msg->type == SurfaceCandidate::TYPE_CYLINDER)
+  {
+    candidate_structure_label_->setText(
+        QString("%1 pillar, axis (%2, %3) m, radius %4 m%5, seen %6 m high")
+            .arg(msg->shape == SurfaceCandidate::SHAPE_SQUARE ? "square" : "round")
+            .arg(msg->axis_point.x, 0, 'f', 2)
+            .arg(msg->axis_point.y, 0, 'f', 2)
+            .arg(msg->radius, 0, 'f', 3)
+            .arg(msg->shape == SurfaceCandidate::SHAPE_SQUARE ? " (circumscribed)" : "")
+            .arg(msg->height, 0, 'f', 1));
+    candidate_surface_label_->setText(QString("cylinder r = %1 m, h = %2 m from z = %3 m")
+                                          .arg(msg->radius + standoff, 0, 'f', 2)
+                                          .arg(msg->surface_height, 0, 'f', 1)
+                                          .arg(msg->surface_point.z, 0, 'f', 1));
+  }
+  else
+  {
+    candidate_structure_label_->setText(QString("facade %1 m x %2 m, centre (%3, %4, %5) m")
+                                            .arg(msg->width, 0, 'f', 1)
+                                            .arg(msg->plane_height, 0, 'f', 1)
+                                            .arg(msg->centre.x, 0, 'f', 2)
+                                            .arg(msg->centre.y, 0, 'f', 2)
+                                            .arg(msg->centre.z, 0, 'f', 2));
+    candidate_surface_label_->setText(QString("plane %1 m in front, %2 m x %3 m")
+                                          .arg(standoff, 0, 'f', 2)
+                                          .arg(msg->width, 0, 'f', 1)
+                                          .arg(msg->plane_height, 0, 'f', 1));
+  }
+  // A poor fit is shown as such, and Accept stays disabled (the detector refuses it too).
+  const QString fit = QString("%1 % inliers of %2 points, RMS %3 cm")
+                          .arg(100.0 * msg->inlier_share, 0, 'f', 0)
+                          .arg(msg->points)
+                          .arg(100.0 * msg->rms_residual, 0, 'f', 1);
+  candidate_fit_label_->setText(msg->good_fit ? coloured(fit, "green")
+                                              : coloured("POOR: " + fit, "red"));
+}
+
+void OperatorPanel::decideCandidate(bool accept)
+{
+  if (!last_candidate_)
+    return;
+  const std::string service = detector_ns_ + (accept ? "/accept" : "/reject");
+  const std::uint32_t id = last_candidate_->id;
+  const double standoff = standoff_box_->value();
+  const double timeout_s = service_timeout_s_;
+  accept_button_->setEnabled(false);
+  reject_button_->setEnabled(false);
+  candidate_answer_label_->setText(QString::fromStdString(service + ": calling..."));
+  struct Answer
+  {
+    bool success = false;
+    std::string text;
+  };
+  runInBackground<Answer>(
+      [service, id, standoff, timeout_s, accept]()
+      {
+        Answer answer;
+        if (!ros::service::waitForService(service, static_cast<int32_t>(1000.0 * timeout_s)))
+        {
+          answer.text =
+              "not available within " + std::to_string(static_cast<int>(timeout_s)) + " s";
+          return answer;
+        }
+        bool called = false;
+        if (accept)
+        {
+          AcceptCandidate srv;
+          srv.request.id = id;
+          srv.request.standoff = standoff;
+          called = ros::service::call(service, srv);
+          answer.success = srv.response.success;
+          answer.text = srv.response.message;
+        }
+        else
+        {
+          std_srvs::Trigger srv;
+          called = ros::service::call(service, srv);
+          answer.success = srv.response.success;
+          answer.text = srv.response.message;
+        }
+        if (!called)
+          answer.text = "call failed (connection lost?)";
+        else if (!answer.success)
+          answer.text = "refused: " + answer.text;
+        return answer;
+      },
+      [service](OperatorPanel& panel, const Answer& answer)
+      {
+        panel.showCandidateAnswer(QString::fromStdString(service + ": " + answer.text),
+                                  answer.success);
+      });
+}
+
+void OperatorPanel::showCandidateAnswer(const QString& text, bool success)
+{
+  candidate_answer_label_->setText(coloured(text, success ? "green" : "red"));
+  ROS_INFO("surface_teleop/OperatorPanel: %s", text.toStdString().c_str());
+  if (last_candidate_)
+    onCandidate(last_candidate_);
 }
 
 void OperatorPanel::fetchSurfaceParameters()

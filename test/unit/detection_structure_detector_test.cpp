@@ -107,6 +107,14 @@ private:
   std::normal_distribution<double> gauss_{0.0, 1.0};
 };
 
+// The synthetic clouds have no stereo matcher's foreground fattening to undo.
+StructureDetector detector()
+{
+  StructureDetector::Config config;
+  config.silhouette_fattening_rad = 0.0;
+  return StructureDetector(config);
+}
+
 double axisError(const PillarFit& fit, const Eigen::Vector2d& truth)
 {
   return (fit.axis_point_m.head<2>() - truth).norm();
@@ -119,7 +127,7 @@ TEST(StructureDetector, SquarePillarFacedFromTheGroundPoseOfTheMission)
   scene.floor(-6.5, 5.0, -5.0, 5.0);
   scene.box({0.0, 0.0}, 1.0, 1.0, 7.5);
   // When the pillar is detected
-  const DetectionResult result = StructureDetector().detectPillar(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   // Then it is a square one, its axis and circumscribed radius within 5 cm, a good fit
   ASSERT_TRUE(result.pillar) << result.summary;
   const PillarFit& fit = *result.pillar;
@@ -142,7 +150,7 @@ TEST(StructureDetector, DISABLED_SquarePillarSeenOnTheDiagonalShowsTwoFaces)
   scene.floor(-6.5, 5.0, -5.0, 5.0);
   const Eigen::Vector2d centre(0.5, -0.4);
   scene.box(centre, 0.8, 0.8, 6.0, 35.0 * kPi / 180.0);
-  const DetectionResult result = StructureDetector().detectPillar(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   ASSERT_TRUE(result.pillar) << result.summary;
   EXPECT_EQ(result.pillar->shape, PillarShape::kSquare) << result.summary;
   EXPECT_LT(axisError(*result.pillar, centre), 0.05) << result.summary;
@@ -157,7 +165,7 @@ TEST(StructureDetector, RoundPillar)
   scene.floor(-6.5, 5.0, -5.0, 5.0);
   const Eigen::Vector2d centre(-1.0, 0.6);
   scene.roundPillar(centre, 0.5, 7.0);
-  const DetectionResult result = StructureDetector().detectPillar(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   ASSERT_TRUE(result.pillar) << result.summary;
   EXPECT_EQ(result.pillar->shape, PillarShape::kRound) << result.summary;
   EXPECT_LT(axisError(*result.pillar, centre), 0.05) << result.summary;
@@ -171,7 +179,7 @@ TEST(StructureDetector, ThinRoundPillar)
   scene.floor(-6.5, 5.0, -5.0, 5.0);
   const Eigen::Vector2d centre(-2.0, 0.0);
   scene.roundPillar(centre, 0.15, 5.0, 0.02);
-  const DetectionResult result = StructureDetector().detectPillar(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   ASSERT_TRUE(result.pillar) << result.summary;
   EXPECT_EQ(result.pillar->shape, PillarShape::kRound) << result.summary;
   EXPECT_LT(axisError(*result.pillar, centre), 0.05) << result.summary;
@@ -185,7 +193,7 @@ TEST(StructureDetector, OfTwoPillarsTheFacedOneIsProposed)
   scene.floor(-6.5, 5.0, -5.0, 5.0);
   scene.box({0.0, 0.0}, 1.0, 1.0, 7.5);
   scene.roundPillar({-3.5, 2.0}, 0.4, 7.5);
-  const DetectionResult result = StructureDetector().detectPillar(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   ASSERT_TRUE(result.pillar) << result.summary;
   EXPECT_LT(axisError(*result.pillar, {0.0, 0.0}), 0.05) << result.summary;
   EXPECT_EQ(result.pillar->shape, PillarShape::kSquare);
@@ -201,7 +209,7 @@ TEST(StructureDetector, PillarAmongClutterOnTheFloor)
   scene.box({-2.0, 1.8}, 1.0, 1.0, 1.6);
   scene.box({-4.5, 0.8}, 0.6, 0.8, 0.5);
   scene.wall(4.0, -3.0, 3.0, 5.0);  // a wall behind the pillar, too wide to be one
-  const DetectionResult result = StructureDetector().detectPillar(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   ASSERT_TRUE(result.pillar) << result.summary;
   EXPECT_LT(axisError(*result.pillar, {0.0, 0.0}), 0.05) << result.summary;
   EXPECT_NEAR(result.pillar->radius_m, std::sqrt(0.5), 0.05);
@@ -214,7 +222,7 @@ TEST(StructureDetector, NoPillarNoCandidate)
   scene.box({-3.0, -1.5}, 1.2, 1.0, 1.0, 0.3);
   scene.box({-2.0, 1.8}, 1.0, 1.0, 1.6);
   scene.wall(4.0, -4.0, 4.0, 5.0);
-  const DetectionResult result = StructureDetector().detectPillar(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   EXPECT_FALSE(result.pillar) << result.summary;
   EXPECT_NE(result.summary.find("no pillar"), std::string::npos) << result.summary;
 }
@@ -225,7 +233,7 @@ TEST(StructureDetector, PillarBehindTheSensorIsNotProposed)
   scene.floor(-14.0, -7.5, -5.0, 5.0);
   scene.floor(-6.5, 5.0, -5.0, 5.0);
   scene.box({-12.0, 0.0}, 1.0, 1.0, 7.5);
-  const DetectionResult result = StructureDetector().detectPillar(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   EXPECT_FALSE(result.pillar) << result.summary;
 }
 
@@ -237,7 +245,7 @@ TEST(StructureDetector, PillarBehindACrateIsReportedAsAPoorFit)
   scene.floor(-6.5, 5.0, -5.0, 5.0);
   scene.box({0.0, 0.0}, 1.0, 1.0, 7.5);
   scene.box({-0.7, 0.0}, 0.4, 2.0, 3.0);
-  const DetectionResult result = StructureDetector().detectPillar(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   ASSERT_TRUE(result.pillar) << result.summary;
   EXPECT_FALSE(result.pillar->quality.good) << result.summary;
   EXPECT_NE(result.summary.find("POOR FIT"), std::string::npos) << result.summary;
@@ -252,14 +260,14 @@ TEST(StructureDetector, NonFinitePointsAreSkipped)
   const float inf = std::numeric_limits<float>::infinity();
   for (int i = 0; i < 500; ++i)
     scene.cloud.push_back(pcl::PointXYZ(i % 2 ? nan : 1.0f, inf, i % 3 ? nan : 0.0f));
-  const DetectionResult result = StructureDetector().detectPillar(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   ASSERT_TRUE(result.pillar) << result.summary;
   EXPECT_LT(axisError(*result.pillar, {0.0, 0.0}), 0.05);
 }
 
 TEST(StructureDetector, EmptyCloudSaysSo)
 {
-  const DetectionResult result = StructureDetector().detectPillar(Cloud(), kSensor, kForward);
+  const DetectionResult result = detector().detectPillar(Cloud(), kSensor, kForward);
   EXPECT_FALSE(result.pillar);
   EXPECT_FALSE(result.floor_found);
   EXPECT_NE(result.summary.find("no floor"), std::string::npos) << result.summary;
@@ -272,7 +280,7 @@ TEST(StructureDetector, FacadeAhead)
   scene.floor(-6.5, -2.0, -6.0, 6.0);
   scene.wall(-2.0, -5.0, 5.0, 5.0);
   scene.box({-4.5, 2.0}, 0.8, 0.8, 0.8);
-  const DetectionResult result = StructureDetector().detectFacade(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectFacade(scene.cloud, kSensor, kForward);
   ASSERT_TRUE(result.facade) << result.summary;
   const FacadeFit& fit = *result.facade;
   // Then its plane is within 5 cm, its normal points back to the sensor, its extent is the wall's
@@ -292,7 +300,7 @@ TEST(StructureDetector, NoFacadeInAnOpenHall)
   scene.floor(-6.5, 5.0, -5.0, 5.0);
   scene.box({-3.0, -1.5}, 1.2, 1.0, 1.0);
   scene.box({0.0, 0.0}, 1.0, 1.0, 7.5);
-  const DetectionResult result = StructureDetector().detectFacade(scene.cloud, kSensor, kForward);
+  const DetectionResult result = detector().detectFacade(scene.cloud, kSensor, kForward);
   EXPECT_FALSE(result.facade) << result.summary;
 }
 

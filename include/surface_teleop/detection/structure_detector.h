@@ -102,14 +102,18 @@ struct StructureDetectorConfig
   double normal_distance_weight = 0.1;
   int ransac_iterations = 500;
   double min_face_share = 0.15;  // square: a face holds at least this share of the cluster
-  double slice_height_m = 0.25;  // square: face extents are measured per slice
+  double slice_height_m = 0.25;  // silhouettes and face extents are measured per slice
+  // How far the stereo matcher's foreground fattening widens a silhouette on each side: 1.5 px
+  // at the on-board camera's 268.5 px focal length, measured on the simulated warehouse pairs
+  // (the pillar's edges 2 and 3 px out).
+  double silhouette_fattening_rad = 0.0056;
   // Fit quality: what the operator may accept. The stereo depth's noise grows as the depth
   // squared (z^2 / (f b) times the disparity noise): a point counts as an inlier within
   // max(inlier_distance_m, inlier_noise_sigmas sigma(d)) of the model, sigma(d) =
   // depth_noise_at_1m_m d^2 at the structure's distance d, and the RMS of the inliers must stay
   // within max(max_rms_residual_m, max_rms_noise_sigmas sigma(d)). A fit is good when its
   // residuals are what the sensor's noise explains.
-  double depth_noise_at_1m_m = 0.0015;
+  double depth_noise_at_1m_m = 0.0018;
   double inlier_distance_m = 0.04;
   double inlier_noise_sigmas = 2.5;
   double min_inlier_share = 0.7;

@@ -1,5 +1,6 @@
 // Operator panel for rviz on the ground station (issue 5, section 2): what the surface
-// controller is doing, whether the links are healthy, and the mission buttons.
+// controller is doing, whether the links are healthy, the mission buttons, and the surface the
+// cylinder_detector proposes with its Accept / Reject (issue 9).
 //
 // Threading: rviz processes the global callback queue in its UI thread, so the status callback
 // may touch the widgets. Service calls and parameter reads go over the network (Wi-Fi in the
@@ -10,6 +11,7 @@
 #include <ros/ros.h>
 #include <rviz/panel.h>
 #include <surface_teleop/ControllerStatus.h>
+#include <surface_teleop/SurfaceCandidate.h>
 
 #include <QString>
 
@@ -17,6 +19,7 @@
 #include <memory>
 #include <string>
 
+class QDoubleSpinBox;
 class QGroupBox;
 class QLabel;
 class QPushButton;
@@ -55,6 +58,10 @@ private:
   void onStatus(const ControllerStatus::ConstPtr& msg);
   void callMission(Mission mission);
   void showAnswer(Mission mission, const QString& text, bool success);
+  void onCandidate(const SurfaceCandidate::ConstPtr& msg);
+  // The detector's ~accept (with the candidate shown and the stand-off set) or ~reject.
+  void decideCandidate(bool accept);
+  void showCandidateAnswer(const QString& text, bool success);
   void fetchSurfaceParameters();
   void showSurfaceParameters(const QString& text);
 
@@ -64,11 +71,15 @@ private:
   void runInBackground(Work work, Done done);
 
   std::string controller_ns_ = "/surface_controller";
+  std::string detector_ns_ = "/cylinder_detector";
   double service_timeout_s_ = 5.0;
   double status_timeout_s_ = 1.0;
 
   ros::NodeHandle nh_;
   ros::Subscriber status_sub_;
+  ros::Subscriber candidate_sub_;
+  SurfaceCandidate::ConstPtr last_candidate_;
+  bool standoff_set_by_operator_ = false;
   ControllerStatus::ConstPtr last_status_;
   ros::WallTime last_status_time_;
   std::uint8_t shown_surface_type_ = 255;  // none fetched yet
@@ -88,6 +99,14 @@ private:
   QLabel* answer_label_ = nullptr;
   std::array<QPushButton*, kMissionCount> mission_buttons_{};
   QGroupBox* detected_cylinder_group_ = nullptr;
+  QLabel* candidate_status_label_ = nullptr;
+  QLabel* candidate_structure_label_ = nullptr;
+  QLabel* candidate_fit_label_ = nullptr;
+  QLabel* candidate_surface_label_ = nullptr;
+  QLabel* candidate_answer_label_ = nullptr;
+  QDoubleSpinBox* standoff_box_ = nullptr;
+  QPushButton* accept_button_ = nullptr;
+  QPushButton* reject_button_ = nullptr;
   QTimer* age_timer_ = nullptr;
 };
 

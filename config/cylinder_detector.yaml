@@ -1,0 +1,17 @@
+# cylinder_detector parameters (private namespace); every one is described in
+# doc/cylinder_detector.md. The defaults fly the paper's cylinder around the warehouse pillar.
+mode: cylinder                 # cylinder: the faced pillar | plane: the facade ahead
+frames_to_accumulate: 4        # stereo_depth's clouds per detection (5 Hz: 0.8 s)
+cylinder_standoff_m: 3.79      # 0.707 m (the 1 m x 1 m pillar's circumscribed radius) + 3.79 = 4.5 m
+cylinder_height_m: 7.0
+cylinder_bottom_offset_m: 1.0
+plane_standoff_m: 4.0
+detect_in_flight: false        # the paper's detection runs before take-off
+detector:
+  max_range_m: 12.0
+  floor_prior_z_m: 0.0         # the take-off floor is z = 0 of map
+  min_pillar_height_m: 2.0
+  max_pillar_width_m: 2.5
+  max_bearing_deg: 45.0
+  depth_noise_at_1m_m: 0.0018  # measured on the simulated camera: 7 cm RMS at 6.4 m
+  min_inlier_share: 0.7

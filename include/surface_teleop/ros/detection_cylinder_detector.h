@@ -1,0 +1,59 @@
+// ROS glue of the cylinder_detector node: rosparams -> its parameters and the detector's Config,
+// the core's result -> SurfaceCandidate, a candidate and a stand-off -> the SetSurface request
+// the operator's Accept sends, and the rviz markers. Plain functions, thread-safe
+// (readCylinderDetectorParams reads the parameter server, at start-up only).
+#pragma once
+
+#include "surface_teleop/SetSurface.h"
+#include "surface_teleop/SurfaceCandidate.h"
+#include "surface_teleop/detection/structure_detector.h"
+#include "surface_teleop/ros/param_reader.h"
+
+#include <visualization_msgs/MarkerArray.h>
+
+#include <string>
+
+namespace surface_teleop
+{
+namespace ros_glue
+{
+struct CylinderDetectorParams
+{
+  std::string mode = "cylinder";  // cylinder: the faced pillar | plane: the facade ahead
+  int frames_to_accumulate = 4;   // stereo_depth's clouds per detection (5 Hz: 0.8 s)
+  // The paper's virtual cylinder: 4.5 m radius around the warehouse pillar (circumscribed
+  // radius 0.707 m), 7 m high from 1 m above the floor (Section IV).
+  double cylinder_standoff_m = 3.79;
+  double cylinder_height_m = 7.0;
+  double cylinder_bottom_offset_m = 1.0;
+  double plane_standoff_m = 4.0;  // the paper's plane: 4 m in front of the mezzanine
+  bool detect_in_flight = false;  // the paper activates it before take-off
+  double tf_timeout_s = 0.2;
+  std::string map_frame = "map";
+  std::string points_topic = "/stereo/points";
+  std::string controller_status_topic = "/surface_controller/status";
+  std::string set_surface_service = "/surface_controller/set_surface";
+  double set_surface_timeout_s = 2.0;
+  detection::StructureDetector::Config detector;
+};
+
+// Reads every parameter of the private NodeHandle (names = the fields' names; the detector's
+// under detector/); throws ParameterError naming the first bad one.
+CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params);
+
+// The candidate of one detection (type NONE with the reason when nothing was found).
+SurfaceCandidate toCandidateMsg(const detection::DetectionResult& result,
+                                const CylinderDetectorParams& params);
+
+// The SetSurface request of a candidate at `standoff_m` (> 0); empty message on success, else
+// why the candidate cannot be set (no structure, poor fit, bad stand-off).
+std::string toSetSurfaceRequest(const SurfaceCandidate& candidate, double standoff_m,
+                                const CylinderDetectorParams& params, SetSurface::Request* request);
+
+// Markers in the candidate's frame: the fitted structure (green when good, red when poor), the
+// virtual surface Accept would set (translucent), the status text above.
+visualization_msgs::MarkerArray toMarkers(const SurfaceCandidate& candidate,
+                                          const CylinderDetectorParams& params);
+
+}  // namespace ros_glue
+}  // namespace surface_teleop

@@ -1,0 +1,247 @@
+// cylinder_detector: before take-off (paper Section III), finds the faced pillar (or, in plane
+// mode, the facade ahead) in a few of stereo_depth's clouds accumulated in the map frame, and
+// proposes it on ~candidate with its fit quality and markers. Nothing changes the controller's
+// surface until the operator accepts: ~accept sends the virtual surface (the structure plus the
+// stand-off) to the controller's set_surface, ~reject drops the candidate and detects again.
+// doc/cylinder_detector.md.
+#include "surface_teleop/AcceptCandidate.h"
+#include "surface_teleop/ControllerStatus.h"
+#include "surface_teleop/SurfaceCandidate.h"
+#include "surface_teleop/detection/structure_detector.h"
+#include "surface_teleop/ros/detection_cylinder_detector.h"
+#include "surface_teleop/ros/param_reader.h"
+
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <cmath>
+
+namespace surface_teleop
+{
+class CylinderDetectorNode
+{
+public:
+  CylinderDetectorNode(ros::NodeHandle nh, ros::NodeHandle pnh)
+    : params_(ros_glue::readCylinderDetectorParams(ros_glue::ParamReader(pnh))),
+      detector_(params_.detector),
+      tf_listener_(tf_buffer_)
+  {
+    candidate_pub_ = pnh.advertise<SurfaceCandidate>("candidate", 1, true);
+    markers_pub_ = pnh.advertise<visualization_msgs::MarkerArray>("markers", 1, true);
+    points_sub_ = nh.subscribe(params_.points_topic, 2, &CylinderDetectorNode::onPoints, this);
+    status_sub_ =
+        nh.subscribe(params_.controller_status_topic, 1, &CylinderDetectorNode::onStatus, this);
+    accept_srv_ = pnh.advertiseService("accept", &CylinderDetectorNode::onAccept, this);
+    reject_srv_ = pnh.advertiseService("reject", &CylinderDetectorNode::onReject, this);
+    set_surface_ = nh.serviceClient<SetSurface>(params_.set_surface_service);
+    candidate_.header.frame_id = params_.map_frame;
+    publish("waiting for " + std::to_string(params_.frames_to_accumulate) + " clouds on " +
+            points_sub_.getTopic());
+    ROS_INFO("cylinder_detector: %s mode, %d clouds of %s per detection; Accept sends to %s",
+             params_.mode.c_str(), params_.frames_to_accumulate, points_sub_.getTopic().c_str(),
+             params_.set_surface_service.c_str());
+  }
+
+private:
+  void onStatus(const ControllerStatus::ConstPtr& msg)
+  {
+    const bool on_ground = msg->state == ControllerStatus::STATE_IDLE;
+    if (on_ground == on_ground_)
+      return;
+    on_ground_ = on_ground;
+    if (!on_ground_ && !params_.detect_in_flight && !accepted_)
+    {
+      clearAccumulation();
+      publish("stopped: the MAV has taken off (detection runs before take-off)");
+    }
+  }
+
+  void onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg)
+  {
+    if (accepted_ || (!on_ground_ && !params_.detect_in_flight))
+      return;
+    geometry_msgs::TransformStamped T_M_C_msg;
+    try
+    {
+      T_M_C_msg =
+          tf_buffer_.lookupTransform(params_.map_frame, msg->header.frame_id, msg->header.stamp,
+                                     ros::Duration(params_.tf_timeout_s));
+    }
+    catch (const tf2::TransformException& e)
+    {
+      ROS_WARN_THROTTLE(5.0, "cylinder_detector: cloud dropped, no transform %s -> %s: %s",
+                        msg->header.frame_id.c_str(), params_.map_frame.c_str(), e.what());
+      return;
+    }
+    if (!hasXyz(*msg))
+    {
+      ROS_ERROR_THROTTLE(5.0, "cylinder_detector: cloud on %s without float32 x, y, z: dropped",
+                         points_sub_.getTopic().c_str());
+      return;
+    }
+    const Eigen::Isometry3d T_M_C = tf2::transformToEigen(T_M_C_msg);
+    sensor_msgs::PointCloud2ConstIterator<float> x(*msg, "x"), y(*msg, "y"), z(*msg, "z");
+    for (; x != x.end(); ++x, ++y, ++z)
+    {
+      if (!std::isfinite(*x) || !std::isfinite(*y) || !std::isfinite(*z))
+        continue;
+      const Eigen::Vector3d p_M = T_M_C * Eigen::Vector3d(*x, *y, *z);
+      cloud_M_.push_back(pcl::PointXYZ(static_cast<float>(p_M.x()), static_cast<float>(p_M.y()),
+                                       static_cast<float>(p_M.z())));
+    }
+    // The optical frame looks along its z axis.
+    sensor_M_ = T_M_C.translation();
+    forward_M_ = T_M_C.linear().col(2);
+    last_stamp_ = msg->header.stamp;
+    if (++frames_ < params_.frames_to_accumulate)
+      return;
+
+    const detection::DetectionResult result =
+        params_.mode == "plane" ? detector_.detectFacade(cloud_M_, sensor_M_, forward_M_)
+                                : detector_.detectPillar(cloud_M_, sensor_M_, forward_M_);
+    clearAccumulation();
+    const std::uint32_t id = candidate_.id + 1;
+    candidate_ = ros_glue::toCandidateMsg(result, params_);
+    candidate_.id = id;
+    candidate_.header.stamp = last_stamp_;
+    publish(candidate_.status);
+    ROS_INFO_THROTTLE(10.0, "cylinder_detector: candidate %u: %s", id, candidate_.status.c_str());
+  }
+
+  static bool hasXyz(const sensor_msgs::PointCloud2& msg)
+  {
+    int found = 0;
+    for (const auto& field : msg.fields)
+    {
+      if ((field.name == "x" || field.name == "y" || field.name == "z") &&
+          field.datatype == sensor_msgs::PointField::FLOAT32)
+        ++found;
+    }
+    return found == 3;
+  }
+
+  bool onAccept(AcceptCandidate::Request& req, AcceptCandidate::Response& res)
+  {
+    if (accepted_)
+    {
+      res.message = "candidate " + std::to_string(candidate_.id) + " already accepted";
+      return true;
+    }
+    if (req.id != 0 && req.id != candidate_.id)
+    {
+      res.message = "candidate " + std::to_string(req.id) + " is no longer shown (now " +
+                    std::to_string(candidate_.id) + "): nothing sent";
+      return true;
+    }
+    const double standoff_m = req.standoff != 0.0 ? req.standoff : candidate_.default_standoff;
+    SetSurface srv;
+    const std::string error =
+        ros_glue::toSetSurfaceRequest(candidate_, standoff_m, params_, &srv.request);
+    if (!error.empty())
+    {
+      res.message = error + ": nothing sent";
+      return true;
+    }
+    if (!set_surface_.waitForExistence(ros::Duration(params_.set_surface_timeout_s)))
+    {
+      res.message = set_surface_.getService() + " not available: nothing set";
+      return true;
+    }
+    if (!set_surface_.call(srv))
+    {
+      res.message = set_surface_.getService() + " call failed: nothing set";
+      return true;
+    }
+    res.success = srv.response.success;
+    res.message = set_surface_.getService() + ": " + srv.response.message;
+    if (res.success)
+    {
+      accepted_ = true;
+      publish("accepted (stand-off " + std::to_string(standoff_m) + " m): " + candidate_.status);
+    }
+    ROS_INFO("cylinder_detector: accept of candidate %u: %s", candidate_.id, res.message.c_str());
+    return true;
+  }
+
+  bool onReject(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
+  {
+    if (accepted_)
+    {
+      res.message = "candidate " + std::to_string(candidate_.id) +
+                    " already accepted: reject it by setting another surface";
+      return true;
+    }
+    const std::uint32_t id = candidate_.id;
+    candidate_ = SurfaceCandidate();
+    candidate_.header.frame_id = params_.map_frame;
+    candidate_.header.stamp = last_stamp_;
+    candidate_.id = id + 1;
+    clearAccumulation();
+    publish("candidate " + std::to_string(id) + " rejected by the operator: detecting again");
+    res.success = true;
+    res.message = "candidate " + std::to_string(id) + " rejected; the surface is unchanged";
+    ROS_INFO("cylinder_detector: %s", res.message.c_str());
+    return true;
+  }
+
+  void clearAccumulation()
+  {
+    cloud_M_.clear();
+    frames_ = 0;
+  }
+
+  void publish(const std::string& status)
+  {
+    candidate_.status = status;
+    candidate_pub_.publish(candidate_);
+    markers_pub_.publish(ros_glue::toMarkers(candidate_, params_));
+  }
+
+  const ros_glue::CylinderDetectorParams params_;
+  const detection::StructureDetector detector_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  ros::Publisher candidate_pub_;
+  ros::Publisher markers_pub_;
+  ros::Subscriber points_sub_;
+  ros::Subscriber status_sub_;
+  ros::ServiceServer accept_srv_;
+  ros::ServiceServer reject_srv_;
+  ros::ServiceClient set_surface_;
+  pcl::PointCloud<pcl::PointXYZ> cloud_M_;
+  Eigen::Vector3d sensor_M_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d forward_M_ = Eigen::Vector3d::UnitX();
+  ros::Time last_stamp_;
+  int frames_ = 0;
+  bool on_ground_ = true;  // until the controller says otherwise (none on a bench test)
+  bool accepted_ = false;
+  SurfaceCandidate candidate_;
+};
+
+}  // namespace surface_teleop
+
+int main(int argc, char** argv)
+{
+  ros::init(argc, argv, "cylinder_detector");
+  // Held outside the try: destroying the last NodeHandle shuts roscpp and its logging down,
+  // which would swallow the fatal message below.
+  ros::NodeHandle nh;
+  ros::NodeHandle private_nh("~");
+  try
+  {
+    surface_teleop::CylinderDetectorNode node(nh, private_nh);
+    ros::spin();
+  }
+  catch (const std::exception& e)
+  {
+    ROS_FATAL("cylinder_detector: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

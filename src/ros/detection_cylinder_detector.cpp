@@ -1,0 +1,317 @@
+#include "surface_teleop/ros/detection_cylinder_detector.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace surface_teleop
+{
+namespace ros_glue
+{
+namespace
+{
+void readDetectorConfig(const ParamReader& params, detection::StructureDetector::Config* config)
+{
+  detection::StructureDetector::Config& c = *config;
+  params.read("detector/voxel_size_m", &c.voxel_size_m);
+  params.read("detector/max_range_m", &c.max_range_m);
+  params.read("detector/floor_prior_z_m", &c.floor_prior_z_m);
+  params.read("detector/floor_search_band_m", &c.floor_search_band_m);
+  params.read("detector/floor_distance_m", &c.floor_distance_m);
+  params.read("detector/floor_max_tilt_deg", &c.floor_max_tilt_deg);
+  params.read("detector/floor_clearance_m", &c.floor_clearance_m);
+  params.read("detector/cluster_tolerance_m", &c.cluster_tolerance_m);
+  params.read("detector/min_cluster_points", &c.min_cluster_points);
+  params.read("detector/min_pillar_height_m", &c.min_pillar_height_m);
+  params.read("detector/max_pillar_width_m", &c.max_pillar_width_m);
+  params.read("detector/min_pillar_radius_m", &c.min_pillar_radius_m);
+  params.read("detector/max_pillar_radius_m", &c.max_pillar_radius_m);
+  params.read("detector/max_bearing_deg", &c.max_bearing_deg);
+  params.read("detector/normal_radius_m", &c.normal_radius_m);
+  params.read("detector/axis_max_tilt_deg", &c.axis_max_tilt_deg);
+  params.read("detector/normal_distance_weight", &c.normal_distance_weight);
+  params.read("detector/ransac_iterations", &c.ransac_iterations);
+  params.read("detector/min_face_share", &c.min_face_share);
+  params.read("detector/slice_height_m", &c.slice_height_m);
+  params.read("detector/silhouette_fattening_rad", &c.silhouette_fattening_rad);
+  params.read("detector/inlier_distance_m", &c.inlier_distance_m);
+  params.read("detector/depth_noise_at_1m_m", &c.depth_noise_at_1m_m);
+  params.read("detector/min_inlier_share", &c.min_inlier_share);
+  params.read("detector/max_rms_residual_m", &c.max_rms_residual_m);
+  params.read("detector/facade_distance_m", &c.facade_distance_m);
+  params.read("detector/min_facade_width_m", &c.min_facade_width_m);
+  params.read("detector/min_facade_height_m", &c.min_facade_height_m);
+  params.read("detector/max_facade_angle_deg", &c.max_facade_angle_deg);
+  const std::string error = detection::validate(c);
+  if (!error.empty())
+  {
+    // validate() names the field first: make it the parameter's full name.
+    const std::size_t space = error.find(' ');
+    throw ParameterError("parameter " + params.resolved("detector/" + error.substr(0, space)) +
+                         error.substr(space));
+  }
+}
+
+void requirePositive(const ParamReader& params, const std::string& name, double value)
+{
+  if (!(std::isfinite(value) && value > 0.0))
+    throw ParameterError("parameter " + params.resolved(name) + " must be > 0");
+}
+
+void requireNonEmpty(const ParamReader& params, const std::string& name, const std::string& value)
+{
+  if (value.empty())
+    throw ParameterError("parameter " + params.resolved(name) + " must not be empty");
+}
+
+geometry_msgs::Point point(const Eigen::Vector3d& p)
+{
+  geometry_msgs::Point msg;
+  msg.x = p.x();
+  msg.y = p.y();
+  msg.z = p.z();
+  return msg;
+}
+
+geometry_msgs::Vector3 vector(const Eigen::Vector3d& v)
+{
+  geometry_msgs::Vector3 msg;
+  msg.x = v.x();
+  msg.y = v.y();
+  msg.z = v.z();
+  return msg;
+}
+
+Eigen::Vector3d eigen(const geometry_msgs::Point& p)
+{
+  return Eigen::Vector3d(p.x, p.y, p.z);
+}
+
+Eigen::Vector3d eigen(const geometry_msgs::Vector3& v)
+{
+  return Eigen::Vector3d(v.x, v.y, v.z);
+}
+
+void setQuality(const detection::FitQuality& q, SurfaceCandidate* msg)
+{
+  msg->good_fit = q.good;
+  msg->points = static_cast<std::uint32_t>(q.points);
+  msg->inlier_share = q.inlier_share;
+  msg->rms_residual = q.rms_residual_m;
+}
+}  // namespace
+
+CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
+{
+  CylinderDetectorParams p;
+  params.read("mode", &p.mode);
+  params.read("frames_to_accumulate", &p.frames_to_accumulate);
+  params.read("cylinder_standoff_m", &p.cylinder_standoff_m);
+  params.read("cylinder_height_m", &p.cylinder_height_m);
+  params.read("cylinder_bottom_offset_m", &p.cylinder_bottom_offset_m);
+  params.read("plane_standoff_m", &p.plane_standoff_m);
+  params.read("detect_in_flight", &p.detect_in_flight);
+  params.read("tf_timeout_s", &p.tf_timeout_s);
+  params.read("map_frame", &p.map_frame);
+  params.read("points_topic", &p.points_topic);
+  params.read("controller_status_topic", &p.controller_status_topic);
+  params.read("set_surface_service", &p.set_surface_service);
+  params.read("set_surface_timeout_s", &p.set_surface_timeout_s);
+  if (p.mode != "cylinder" && p.mode != "plane")
+    throw ParameterError("parameter " + params.resolved("mode") + " ('" + p.mode +
+                         "') must be 'cylinder' or 'plane'");
+  if (p.frames_to_accumulate < 1 || p.frames_to_accumulate > 100)
+    throw ParameterError("parameter " + params.resolved("frames_to_accumulate") +
+                         " must be in [1, 100]");
+  requirePositive(params, "cylinder_standoff_m", p.cylinder_standoff_m);
+  requirePositive(params, "cylinder_height_m", p.cylinder_height_m);
+  if (!(std::isfinite(p.cylinder_bottom_offset_m) && p.cylinder_bottom_offset_m >= 0.0))
+    throw ParameterError("parameter " + params.resolved("cylinder_bottom_offset_m") +
+                         " must be >= 0");
+  requirePositive(params, "plane_standoff_m", p.plane_standoff_m);
+  requirePositive(params, "tf_timeout_s", p.tf_timeout_s);
+  requirePositive(params, "set_surface_timeout_s", p.set_surface_timeout_s);
+  requireNonEmpty(params, "map_frame", p.map_frame);
+  requireNonEmpty(params, "points_topic", p.points_topic);
+  requireNonEmpty(params, "set_surface_service", p.set_surface_service);
+  readDetectorConfig(params, &p.detector);
+  return p;
+}
+
+SurfaceCandidate toCandidateMsg(const detection::DetectionResult& result,
+                                const CylinderDetectorParams& params)
+{
+  SurfaceCandidate msg;
+  msg.header.frame_id = params.map_frame;
+  msg.status = result.summary;
+  if (result.pillar)
+  {
+    const detection::PillarFit& fit = *result.pillar;
+    msg.type = SurfaceCandidate::TYPE_CYLINDER;
+    msg.shape = fit.shape == detection::PillarShape::kSquare ? SurfaceCandidate::SHAPE_SQUARE
+                                                             : SurfaceCandidate::SHAPE_ROUND;
+    msg.axis_point = point(fit.axis_point_m);
+    msg.radius = fit.radius_m;
+    msg.side = fit.side_m;
+    msg.yaw = fit.yaw_rad;
+    msg.height = fit.height_m;
+    setQuality(fit.quality, &msg);
+    msg.default_standoff = params.cylinder_standoff_m;
+  }
+  else if (result.facade)
+  {
+    const detection::FacadeFit& fit = *result.facade;
+    msg.type = SurfaceCandidate::TYPE_PLANE;
+    msg.centre = point(fit.centre_m);
+    msg.normal = vector(fit.normal);
+    msg.u1 = vector(fit.u1);
+    msg.width = fit.width_m;
+    msg.plane_height = fit.height_m;
+    setQuality(fit.quality, &msg);
+    msg.default_standoff = params.plane_standoff_m;
+  }
+  else
+  {
+    msg.type = SurfaceCandidate::TYPE_NONE;
+    return msg;
+  }
+  // A poor fit's surface is shown too (the operator sees what it would be); Accept refuses it.
+  SetSurface::Request surface;
+  toSetSurfaceRequest(msg, msg.default_standoff, params, &surface);
+  msg.surface_point = surface.point;
+  msg.surface_radius = surface.radius;
+  msg.surface_height = surface.height;
+  msg.surface_u1 = surface.u1;
+  msg.surface_u2 = surface.u2;
+  msg.surface_width1 = surface.width1;
+  msg.surface_width2 = surface.width2;
+  return msg;
+}
+
+std::string toSetSurfaceRequest(const SurfaceCandidate& c, double standoff_m,
+                                const CylinderDetectorParams& params, SetSurface::Request* request)
+{
+  *request = SetSurface::Request();
+  if (!(std::isfinite(standoff_m) && standoff_m > 0.0 && standoff_m < 50.0))
+    return "the stand-off must be in (0, 50) m";
+  if (c.type == SurfaceCandidate::TYPE_CYLINDER)
+  {
+    // The paper's cylinder: `point` is the axis point at its bottom.
+    request->type = SetSurface::Request::CYLINDER;
+    request->point = c.axis_point;
+    request->point.z += params.cylinder_bottom_offset_m;
+    request->radius = c.radius + standoff_m;
+    request->height = params.cylinder_height_m;
+  }
+  else if (c.type == SurfaceCandidate::TYPE_PLANE)
+  {
+    // u1 x u2 = the normal, from the facade towards the MAV (config/surfaces/plane.yaml).
+    request->type = SetSurface::Request::PLANE;
+    request->point = point(eigen(c.centre) + standoff_m * eigen(c.normal));
+    request->u1 = c.u1;
+    request->u2 = vector(Eigen::Vector3d::UnitZ());
+    request->width1 = c.width;
+    request->width2 = c.plane_height;
+  }
+  else
+  {
+    return "no candidate: " + c.status;
+  }
+  if (!c.good_fit)
+  {
+    std::ostringstream out;
+    out.precision(3);
+    out << "poor fit (" << 100.0 * c.inlier_share << " % inliers, RMS " << 100.0 * c.rms_residual
+        << " cm): not accepted";
+    return out.str();
+  }
+  return "";
+}
+
+visualization_msgs::MarkerArray toMarkers(const SurfaceCandidate& c,
+                                          const CylinderDetectorParams& params)
+{
+  visualization_msgs::MarkerArray markers;
+  visualization_msgs::Marker clear;
+  clear.action = visualization_msgs::Marker::DELETEALL;
+  markers.markers.push_back(clear);
+
+  visualization_msgs::Marker base;
+  base.header = c.header;
+  base.pose.orientation.w = 1.0;
+  base.action = visualization_msgs::Marker::ADD;
+  base.color.a = 0.8f;
+  base.color.r = c.good_fit ? 0.1f : 0.9f;
+  base.color.g = c.good_fit ? 0.8f : 0.1f;
+  base.color.b = 0.1f;
+
+  visualization_msgs::Marker text = base;
+  text.ns = "candidate_status";
+  text.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
+  text.scale.z = 0.3;
+  text.color.r = text.color.g = text.color.b = 1.0f;
+  text.text = c.status;
+
+  if (c.type == SurfaceCandidate::TYPE_CYLINDER)
+  {
+    visualization_msgs::Marker pillar = base;
+    pillar.ns = "candidate_structure";
+    pillar.type = c.shape == SurfaceCandidate::SHAPE_SQUARE ? visualization_msgs::Marker::CUBE
+                                                            : visualization_msgs::Marker::CYLINDER;
+    pillar.pose.position = c.axis_point;
+    pillar.pose.position.z += c.height / 2.0;
+    pillar.pose.orientation.z = std::sin(c.yaw / 2.0);
+    pillar.pose.orientation.w = std::cos(c.yaw / 2.0);
+    pillar.scale.x = pillar.scale.y = c.side;
+    pillar.scale.z = c.height;
+    markers.markers.push_back(pillar);
+
+    visualization_msgs::Marker surface = base;
+    surface.ns = "candidate_surface";
+    surface.type = visualization_msgs::Marker::CYLINDER;
+    surface.pose.position = c.surface_point;
+    surface.pose.position.z += c.surface_height / 2.0;
+    surface.scale.x = surface.scale.y = 2.0 * c.surface_radius;
+    surface.scale.z = c.surface_height;
+    surface.color.a = 0.15f;
+    markers.markers.push_back(surface);
+    text.pose.position = c.axis_point;
+    text.pose.position.z += c.height + 0.5;
+  }
+  else if (c.type == SurfaceCandidate::TYPE_PLANE)
+  {
+    // A thin box along u1 (x), the normal (y) and up (z).
+    Eigen::Matrix3d R;
+    R.col(0) = eigen(c.u1);
+    R.col(1) = eigen(c.normal);
+    R.col(2) = Eigen::Vector3d::UnitZ();
+    const Eigen::Quaterniond q(R);
+    visualization_msgs::Marker facade = base;
+    facade.ns = "candidate_structure";
+    facade.type = visualization_msgs::Marker::CUBE;
+    facade.pose.position = c.centre;
+    facade.pose.orientation.x = q.x();
+    facade.pose.orientation.y = q.y();
+    facade.pose.orientation.z = q.z();
+    facade.pose.orientation.w = q.w();
+    facade.scale.x = c.width;
+    facade.scale.y = 0.05;
+    facade.scale.z = c.plane_height;
+    markers.markers.push_back(facade);
+    visualization_msgs::Marker surface = facade;
+    surface.ns = "candidate_surface";
+    surface.pose.position = c.surface_point;
+    surface.color.a = 0.15f;
+    markers.markers.push_back(surface);
+    text.pose.position = c.centre;
+    text.pose.position.z += c.plane_height / 2.0 + 0.5;
+  }
+  else
+  {
+    text.header.frame_id = params.map_frame;
+  }
+  markers.markers.push_back(text);
+  return markers;
+}
+
+}  // namespace ros_glue
+}  // namespace surface_teleop
