@@ -34,11 +34,6 @@ double deg(double degrees)
   return degrees * kPi / 180.0;
 }
 
-double wrapAngle(double a)
-{
-  return std::atan2(std::sin(a), std::cos(a));
-}
-
 Eigen::Vector2d horizontalUnit(const Eigen::Vector3d& v)
 {
   const Eigen::Vector2d h(v.x(), v.y());

@@ -135,6 +135,10 @@ class CylinderDetectorTest(unittest.TestCase):
         self.assertLess(abs(surface["point"][2] - 1.0), 0.05)
         answer = reject()
         self.assertFalse(answer.success, "a reject after the accept must be refused")
+        with self.lock:
+            for c in self.candidates:
+                print("[cylinder_detector] candidate %u at %.2f s: %s" %
+                      (c.id, c.header.stamp.to_sec(), c.status))
 
     def check_no_pillar(self, accept):
         last = self.wait_for(lambda: self.candidate_after(2, SurfaceCandidate.TYPE_NONE), 60.0,
