@@ -615,25 +615,30 @@ DetectionResult StructureDetector::detectPillar(const pcl::PointCloud<pcl::Point
   for (const auto& indices : clusters)
   {
     Cloud::Ptr cluster(new Cloud);
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo, sum = Eigen::Vector3d::Zero();
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    std::vector<double> xs, ys, zs;
     for (int i : indices.indices)
     {
       const auto& p = (*prepared.structure)[i];
       cluster->push_back(p);
-      const Eigen::Vector3d v = p.getVector3fMap().cast<double>();
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-      sum += v;
+      sum += p.getVector3fMap().cast<double>();
+      xs.push_back(p.x);
+      ys.push_back(p.y);
+      zs.push_back(p.z);
     }
-    if (hi.z() - prepared.floor_z_m < c.min_pillar_height_m)
+    // Extents without the 2 % farthest out each way: the flying pixels along a pillar's edges
+    // reach a metre towards the camera, more of them the more clouds are accumulated.
+    const double top_z = quantile(zs, 0.98);
+    if (top_z - prepared.floor_z_m < c.min_pillar_height_m)
       continue;
-    if (std::max(hi.x() - lo.x(), hi.y() - lo.y()) > c.max_pillar_width_m)
+    if (std::max(quantile(xs, 0.98) - quantile(xs, 0.02), quantile(ys, 0.98) - quantile(ys, 0.02)) >
+        c.max_pillar_width_m)
       continue;
     const Eigen::Vector3d mean = sum / static_cast<double>(cluster->size());
     const double bearing = bearingOf(mean.head<2>());
     if (std::abs(bearing) > deg(c.max_bearing_deg))
       continue;
-    candidates.push_back({cluster, bearing, (mean.head<2>() - sensor).norm(), hi.z()});
+    candidates.push_back({cluster, bearing, (mean.head<2>() - sensor).norm(), top_z});
   }
   std::sort(candidates.begin(), candidates.end(),
             [](const Candidate& x, const Candidate& y)

@@ -396,14 +396,13 @@ void OperatorPanel::onCandidate(const SurfaceCandidate::ConstPtr& msg)
   if (msg->type == SurfaceCandidate::TYPE_CYLINDER)
   {
     candidate_structure_label_->setText(
-        QString("%1 pillar, axis (%2, %3) m, radius %4 m%5, seen %6 m high")
+        QString("%1, axis (%2, %3) m, r %4 m%5")
             .arg(msg->shape == SurfaceCandidate::SHAPE_SQUARE ? "square" : "round")
             .arg(msg->axis_point.x, 0, 'f', 2)
             .arg(msg->axis_point.y, 0, 'f', 2)
             .arg(msg->radius, 0, 'f', 3)
-            .arg(msg->shape == SurfaceCandidate::SHAPE_SQUARE ? " (circumscribed)" : "")
-            .arg(msg->height, 0, 'f', 1));
-    candidate_surface_label_->setText(QString("cylinder r = %1 m, h = %2 m from z = %3 m")
+            .arg(msg->shape == SurfaceCandidate::SHAPE_SQUARE ? " (circumscribed)" : ""));
+    candidate_surface_label_->setText(QString("cylinder r %1 m, h %2 m from z %3 m")
                                           .arg(msg->radius + standoff, 0, 'f', 2)
                                           .arg(msg->surface_height, 0, 'f', 1)
                                           .arg(msg->surface_point.z, 0, 'f', 1));
