@@ -79,7 +79,7 @@ FitQuality qualityOf(const std::vector<double>& distances, const Tolerance& tole
 {
   FitQuality q;
   q.points = distances.size();
-  double sum_sq = 0.0;
+  double sum_sq = 0.0, truncated = 0.0;
   for (double d : distances)
   {
     if (d <= tolerance.inlier_m)
@@ -87,7 +87,9 @@ FitQuality qualityOf(const std::vector<double>& distances, const Tolerance& tole
       ++q.inliers;
       sum_sq += d * d;
     }
+    truncated += std::min(d, tolerance.inlier_m) * std::min(d, tolerance.inlier_m);
   }
+  q.truncated_mse_m2 = q.points ? truncated / static_cast<double>(q.points) : 0.0;
   q.inlier_share = q.points ? static_cast<double>(q.inliers) / static_cast<double>(q.points) : 0.0;
   q.rms_residual_m = q.inliers ? std::sqrt(sum_sq / static_cast<double>(q.inliers)) : 0.0;
   q.good = q.inlier_share >= c.min_inlier_share && q.rms_residual_m <= tolerance.max_rms_m;
@@ -485,13 +487,10 @@ std::optional<PillarFit> fitSquare(const Cloud::Ptr& cluster, const Eigen::Vecto
   return fit;
 }
 
-// The better of two fits of one cluster: more inliers; within 5 % of each other, the smaller
-// residual.
+// The better of two fits of one cluster: the smaller MSAC cost.
 const PillarFit& better(const PillarFit& x, const PillarFit& y)
 {
-  if (std::abs(x.quality.inlier_share - y.quality.inlier_share) > 0.05)
-    return x.quality.inlier_share > y.quality.inlier_share ? x : y;
-  return x.quality.rms_residual_m <= y.quality.rms_residual_m ? x : y;
+  return x.quality.truncated_mse_m2 <= y.quality.truncated_mse_m2 ? x : y;
 }
 
 std::string describe(const PillarFit& fit)

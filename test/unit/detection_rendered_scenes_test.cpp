@@ -110,10 +110,11 @@ TEST(RenderedScenes, WarehousePillarFromTheMissionGroundPose)
 }
 
 // Known failures, kept to be fixed rather than deleted (doc/cylinder_detector.md, "Limits"):
-// the round pillar comes out square-fitted (0.14 m off, 86 % inliers, RMS 8 cm: POOR FIT), the
-// thin one is lost in the flying pixels of its silhouette, the turned square one of the two
-// pillars is fitted round (9 cm off), and the facade is not found (10 % of the expected points
-// survive the floor's clearance and range).
+// the round pillar's front comes out 12-16 cm too deep (both models place it there; the square
+// one wins, 0.13 m off), the thin one is lost in the flying pixels of its silhouette (POOR FIT,
+// 0.2 m off), the turned square one of the two pillars is fitted round (6 cm off, radius 0.47 m
+// for 0.57 m), and the facade is not found (10 % of the expected points survive the floor's
+// clearance and range).
 TEST(RenderedScenes, DISABLED_RoundPillar)
 {
   expectPillar(detectPillarIn(testScene("round_pillar")), PillarShape::kRound, {0.0, 0.0}, 0.4);

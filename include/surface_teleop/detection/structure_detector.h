@@ -29,7 +29,10 @@ struct FitQuality
   std::size_t inliers = 0;      // of them, within the inlier distance of the model
   double inlier_share = 0.0;    // inliers / points
   double rms_residual_m = 0.0;  // RMS distance of the inliers to the model
-  bool good = false;            // inlier_share and rms_residual_m within the Config's limits
+  // Mean over all points of min(d, inlier distance)^2 (MSAC's cost): the choice between two
+  // models of one cluster, which the inlier counts alone cannot make at 7 m's noise.
+  double truncated_mse_m2 = 0.0;
+  bool good = false;  // inlier_share and rms_residual_m within the Config's limits
 };
 
 enum class PillarShape
