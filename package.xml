@@ -38,6 +38,7 @@
   <depend>tf2_eigen</depend>
   <depend>tf2_geometry_msgs</depend>
   <depend>eigen</depend>
+  <depend>libpcl-all-dev</depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
