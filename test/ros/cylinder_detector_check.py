@@ -132,7 +132,9 @@ class CylinderDetectorTest(unittest.TestCase):
         self.assertLess(abs(surface["radius"] - 4.5), 0.05)
         self.assertAlmostEqual(surface["height"], 7.0, places=6)
         self.assertLess(math.hypot(surface["point"][0], surface["point"][1]), AXIS_TOLERANCE_M)
-        self.assertLess(abs(surface["point"][2] - 1.0), 0.05)
+        # The bottom is the detected floor + 1 m: the floor, seen at grazing angles from 9 cm up,
+        # comes out 2-6 cm low.
+        self.assertLess(abs(surface["point"][2] - 1.0), 0.10)
         answer = reject()
         self.assertFalse(answer.success, "a reject after the accept must be refused")
         with self.lock:
