@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -466,6 +467,36 @@ void Scene::transform(const Eigen::Isometry3d& T_new_old)
     face.texture_origin_m = T_new_old * face.texture_origin_m;
   }
   lighting_.direction_to_light = R * lighting_.direction_to_light;
+}
+
+double distanceToFace(const Face& face, const Eigen::Vector3d& p)
+{
+  const Eigen::Vector3d& n = face.normal;
+  const double height = (p - face.corners_m[0]).dot(n);
+  const Eigen::Vector3d q = p - height * n;
+  bool inside = true;
+  double edge_distance = std::numeric_limits<double>::infinity();
+  const size_t count = face.corners_m.size();
+  for (size_t i = 0; i < count; ++i)
+  {
+    const Eigen::Vector3d& a = face.corners_m[i];
+    const Eigen::Vector3d& b = face.corners_m[(i + 1) % count];
+    // Counter-clockwise seen from the normal: the projection is inside left of every edge.
+    if ((b - a).cross(q - a).dot(n) < 0.0)
+      inside = false;
+    const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    edge_distance = std::min(edge_distance, (p - (a + t * (b - a))).norm());
+  }
+  return inside ? std::abs(height) : edge_distance;
+}
+
+double Scene::distance(const Eigen::Vector3d& p_m, const std::string& object_prefix) const
+{
+  double best = std::numeric_limits<double>::infinity();
+  for (const Face& face : faces_)
+    if (object_prefix.empty() || object_names_[face.object].rfind(object_prefix, 0) == 0)
+      best = std::min(best, distanceToFace(face, p_m));
+  return best;
 }
 
 double Scene::shade(const Eigen::Vector3d& normal) const

@@ -21,36 +21,6 @@ namespace
 const std::string kSourceDir = SURFACE_TELEOP_SOURCE_DIR;
 const std::string kWarehouse = kSourceDir + "/config/scenes/warehouse.yaml";
 
-// Distance from p to a convex planar polygon.
-double distanceToFace(const Face& face, const Eigen::Vector3d& p)
-{
-  const Eigen::Vector3d& n = face.normal;
-  const double height = (p - face.corners_m[0]).dot(n);
-  const Eigen::Vector3d q = p - height * n;
-  bool inside = true;
-  double edge_distance = std::numeric_limits<double>::infinity();
-  const size_t count = face.corners_m.size();
-  for (size_t i = 0; i < count; ++i)
-  {
-    const Eigen::Vector3d& a = face.corners_m[i];
-    const Eigen::Vector3d& b = face.corners_m[(i + 1) % count];
-    if ((b - a).cross(q - a).dot(n) < 0.0)
-      inside = false;
-    const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
-    edge_distance = std::min(edge_distance, (p - (a + t * (b - a))).norm());
-  }
-  return inside ? std::abs(height) : edge_distance;
-}
-
-double distanceToScene(const Scene& scene, const Eigen::Vector3d& p, const std::string& only = "")
-{
-  double best = std::numeric_limits<double>::infinity();
-  for (const Face& face : scene.faces())
-    if (only.empty() || scene.objectNames()[face.object].rfind(only, 0) == 0)
-      best = std::min(best, distanceToFace(face, p));
-  return best;
-}
-
 Eigen::Vector3d vec(const YAML::Node& node)
 {
   return Eigen::Vector3d(node[0].as<double>(), node[1].as<double>(), node[2].as<double>());
@@ -78,6 +48,26 @@ std::vector<Eigen::Vector3d> tunnelSamples(const YAML::Node& s)
   return samples;
 }
 }  // namespace
+
+TEST(SceneTest, DistanceToAFaceIsToItsPlaneInsideAndToItsBorderOutside)
+{
+  // Given a 2 m x 1 m rectangle in the z = 0 plane, centred at the origin
+  Scene scene;
+  RectangleSpec r;
+  r.name = "slab";
+  r.size_u_m = 2.0;
+  r.size_v_m = 1.0;
+  scene.addRectangle(r);
+  // Then a point above it is at its height, one beside it at the distance to the nearest edge
+  // or corner, on either side
+  EXPECT_NEAR(scene.distance(Eigen::Vector3d(0.3, -0.2, 0.7)), 0.7, 1e-12);
+  EXPECT_NEAR(scene.distance(Eigen::Vector3d(0.3, -0.2, -0.4)), 0.4, 1e-12);
+  EXPECT_NEAR(scene.distance(Eigen::Vector3d(1.5, 0.0, 0.0)), 0.5, 1e-12);
+  EXPECT_NEAR(scene.distance(Eigen::Vector3d(1.3, 0.9, 0.0)), std::hypot(0.3, 0.4), 1e-12);
+  EXPECT_NEAR(scene.distance(Eigen::Vector3d(0.0, 0.8, 0.4)), std::hypot(0.3, 0.4), 1e-12);
+  // And a prefix that names no object finds no surface
+  EXPECT_TRUE(std::isinf(scene.distance(Eigen::Vector3d::Zero(), "pillar")));
+}
 
 TEST(SceneTest, PillarStandsAtTheCylinderMissionOrigin)
 {
@@ -111,10 +101,10 @@ TEST(SceneTest, CylinderSurfaceIsFreeAndFacesThePillar)
     {
       const Eigen::Vector3d p = axis + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z);
       // The floor is 1 m under the surface's bottom edge; nothing else is closer.
-      ASSERT_GT(distanceToScene(scene, p), 0.99)
+      ASSERT_GT(scene.distance(p), 0.99)
           << "obstacle near the cylinder at " << p.transpose();
       // The pillar, 0.5 m from the axis, is what the camera looks at from the surface.
-      EXPECT_NEAR(distanceToScene(scene, p, "pillar"), r - 0.5, 0.3);
+      EXPECT_NEAR(scene.distance(p, "pillar"), r - 0.5, 0.3);
     }
 }
 
@@ -129,10 +119,10 @@ TEST(SceneTest, PlaneSurfaceIsFreeAndTheStructureIsAboutFourMetresBehindIt)
     for (double b = -0.5; b <= 0.5; b += 0.1)
     {
       const Eigen::Vector3d p = c + a * w1 * u1 + b * w2 * u2;
-      ASSERT_GT(distanceToScene(scene, p), 0.99) << "obstacle near the plane at " << p.transpose();
+      ASSERT_GT(scene.distance(p), 0.99) << "obstacle near the plane at " << p.transpose();
     }
   // The mezzanine's front: 4 m away along the plane's inward normal from its centre line.
-  const double front = distanceToScene(scene, c + 4.0 * towards_structure, "mezzanine");
+  const double front = scene.distance(c + 4.0 * towards_structure, "mezzanine");
   EXPECT_LT(front, 0.6);
 }
 
@@ -145,8 +135,8 @@ TEST(SceneTest, WagonSitsInsideTheTunnelCloseToItsPlanes)
   double farthest_of_closest = 0.0;
   for (const Eigen::Vector3d& p : tunnelSamples(s))
   {
-    ASSERT_GT(distanceToScene(scene, p), 0.45) << "obstacle on the tunnel at " << p.transpose();
-    const double to_wagon = distanceToScene(scene, p, "wagon");
+    ASSERT_GT(scene.distance(p), 0.45) << "obstacle on the tunnel at " << p.transpose();
+    const double to_wagon = scene.distance(p, "wagon");
     closest = std::min(closest, to_wagon);
     // Above the lowest band of the slanted sides (which looks at the bogies), the wagon's
     // body is within about a metre everywhere, its ends included.
@@ -164,7 +154,7 @@ TEST(SceneTest, OriginsMoveTheWholeWarehouse)
   ASSERT_EQ(at_cylinder.faces().size(), at_plane.faces().size());
   // The pillar at W(-16, -8) seen from the plane mission's origin W(12, 6).
   const Eigen::Vector3d pillar_in_plane_map(-28.0, -14.0, 3.0);
-  EXPECT_LT(distanceToScene(at_plane, pillar_in_plane_map, "pillar"), 0.51);
+  EXPECT_LT(at_plane.distance(pillar_in_plane_map, "pillar"), 0.51);
 }
 
 TEST(SceneTest, RepeatExpandsNamedCopies)
@@ -179,7 +169,7 @@ objects:
   ASSERT_EQ(scene.objectNames().size(), 3u);
   EXPECT_EQ(scene.objectNames()[2], "crate[2]");
   EXPECT_EQ(scene.faces().size(), 18u);
-  EXPECT_NEAR(distanceToScene(scene, Eigen::Vector3d(4.0, 0.0, 0.5), "crate[2]"), 0.5, 1e-9);
+  EXPECT_NEAR(scene.distance(Eigen::Vector3d(4.0, 0.0, 0.5), "crate[2]"), 0.5, 1e-9);
 }
 
 TEST(TextureTest, AlbedoHasTheConfiguredContrast)

@@ -174,6 +174,9 @@ struct Lighting
   Eigen::Vector3d direction_to_light = Eigen::Vector3d(0.3, 0.2, 1.0).normalized();
 };
 
+// Distance from p to a face (a convex planar polygon).
+double distanceToFace(const Face& face, const Eigen::Vector3d& p);
+
 class Scene
 {
 public:
@@ -203,6 +206,9 @@ public:
   }
   // Light a face of outward unit normal n receives.
   double shade(const Eigen::Vector3d& normal) const;
+  // Distance from p_m to the nearest face whose object's name starts with `object_prefix`
+  // (every face when empty); +inf when no face matches. Brute force over the faces.
+  double distance(const Eigen::Vector3d& p_m, const std::string& object_prefix = "") const;
 
 private:
   int textureIndex(const TextureSpec& spec);

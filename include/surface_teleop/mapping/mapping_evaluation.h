@@ -1,0 +1,66 @@
+// The mapper's test and benchmark data: depth frames of the simulated warehouse as the node
+// gets them (the simulator's stereo pair matched by the stereo_depth node's matcher) along the
+// cylinder mission's orbit, and the mesh's accuracy against the scene's true geometry.
+// For the tests and the benchmark only (links the simulator and the vision library).
+#pragma once
+
+#include "surface_teleop/mapping/block_mesher.h"
+#include "surface_teleop/mapping/tsdf_map.h"
+#include "surface_teleop/sim/scene.h"
+
+#include <Eigen/Geometry>
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace surface_teleop
+{
+namespace mapping
+{
+struct OrbitSpec
+{
+  // The cylinder mission (config/surfaces/cylinder.yaml): 4.5 m around the pillar's axis at the
+  // map origin, the stereo rig facing the axis.
+  double radius_m = 4.5;
+  double start_deg = 180.0;  // the take-off side (initial pose x = -7 m)
+  double arc_deg = 90.0;
+  // Height of base_link, from start to end along the arc (a slow climb, as in the mission).
+  double start_height_m = 2.5;
+  double end_height_m = 4.0;
+  int frames = 60;  // evenly spread over the arc
+  double max_depth_m = 6.0;  // depth beyond this is dropped, as by the mapper
+};
+
+struct MappingFrame
+{
+  DepthImage depth;                  // from the stereo matcher, the node's input
+  std::vector<float> true_depth_m;   // the renderer's, same layout (+inf: nothing)
+  Eigen::Isometry3d T_M_C;           // the left optical frame in the map frame
+};
+
+// Renders and matches the frames of `orbit` in config/scenes/warehouse.yaml (origin
+// "cylinder") with the camera of config/m100_sim.yaml and the stereo_depth node's matcher.
+std::vector<MappingFrame> orbitFrames(const std::string& source_dir, const OrbitSpec& orbit,
+                                      std::shared_ptr<const sim::Scene>* scene);
+
+struct MeshAccuracy
+{
+  std::size_t vertices = 0;
+  double rms_m = 0.0;       // of the vertices' distances to the nearest true surface
+  double within_5cm = 0.0;  // share of the vertices within 5 cm of it
+  // Samples (2 cm apart) of the inspected structure's true surface seen by at least one frame
+  // in its depth range, and the share of them with a mesh vertex within 5 cm.
+  std::size_t seen_samples = 0;
+  double coverage = 0.0;
+};
+
+// The mesh against `scene`; `structure` is the name prefix of the inspected objects
+// ("pillar"); `max_depth_m` the range a sample must be seen within.
+MeshAccuracy evaluateMesh(const BlockMesher& mesher, const sim::Scene& scene,
+                          const std::vector<MappingFrame>& frames, const std::string& structure,
+                          double max_depth_m);
+
+}  // namespace mapping
+}  // namespace surface_teleop

@@ -1,0 +1,270 @@
+#include "surface_teleop/mapping/tsdf_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace surface_teleop
+{
+namespace mapping
+{
+namespace
+{
+constexpr int kIndexBits = 21;
+constexpr std::int64_t kIndexOffset = std::int64_t{1} << (kIndexBits - 1);
+constexpr std::uint64_t kIndexMask = (std::uint64_t{1} << kIndexBits) - 1;
+
+int floorDiv(double value)
+{
+  return static_cast<int>(std::floor(value));
+}
+}  // namespace
+
+std::uint64_t packIndex(const GridIndex& index)
+{
+  const auto field = [](int v) { return static_cast<std::uint64_t>(v + kIndexOffset) & kIndexMask; };
+  return field(index.x()) | field(index.y()) << kIndexBits | field(index.z()) << (2 * kIndexBits);
+}
+
+std::string validate(const TsdfMap::Config& c)
+{
+  std::ostringstream why;
+  if (!(c.voxel_size_m > 0.0 && c.voxel_size_m <= 1.0))
+    why << "voxel_size_m must be in (0, 1] m (got " << c.voxel_size_m << ")";
+  else if (!(c.truncation_m >= c.voxel_size_m && c.truncation_m <= 20.0 * c.voxel_size_m))
+    why << "truncation_m must be within 1 and 20 voxel sizes (got " << c.truncation_m << " m for "
+        << c.voxel_size_m << " m voxels)";
+  else if (!(c.min_depth_m > 0.0 && c.max_depth_m > c.min_depth_m && c.max_depth_m <= 100.0))
+    why << "min_depth_m and max_depth_m must satisfy 0 < min < max <= 100 m (got "
+        << c.min_depth_m << ", " << c.max_depth_m << ")";
+  else if (!(c.max_weight >= 1.0f && c.max_weight <= 1e6f))
+    why << "max_weight must be in [1, 1e6] (got " << c.max_weight << ")";
+  else if (!(c.allocation_stride_px >= 1 && c.allocation_stride_px <= 16))
+    why << "allocation_stride_px must be in [1, 16] (got " << c.allocation_stride_px << ")";
+  return why.str();
+}
+
+DepthImage depthFromDisparity(const float* disparity_px, int width_px, int height_px,
+                              int stride_floats, double fx_px, double fy_px, double cx_px,
+                              double cy_px, double baseline_m, double min_depth_m,
+                              double max_depth_m)
+{
+  DepthImage depth;
+  depth.width_px = width_px;
+  depth.height_px = height_px;
+  depth.fx_px = fx_px;
+  depth.fy_px = fy_px;
+  depth.cx_px = cx_px;
+  depth.cy_px = cy_px;
+  depth.depth_m.assign(static_cast<std::size_t>(width_px) * height_px, 0.0f);
+  const float fb = static_cast<float>(fx_px * baseline_m);
+  const float z_min = static_cast<float>(min_depth_m), z_max = static_cast<float>(max_depth_m);
+  for (int v = 0; v < height_px; ++v)
+  {
+    const float* row = disparity_px + static_cast<std::ptrdiff_t>(v) * stride_floats;
+    float* out = depth.depth_m.data() + static_cast<std::size_t>(v) * width_px;
+    for (int u = 0; u < width_px; ++u)
+    {
+      const float d = row[u];
+      // NaN fails the first test, +inf gives z = 0: both are "no depth".
+      const float z = d > 0.0f ? fb / d : 0.0f;
+      out[u] = z >= z_min && z <= z_max ? z : 0.0f;
+    }
+  }
+  return depth;
+}
+
+TsdfMap::TsdfMap(const Config& config) : config_(config)
+{
+  const std::string why = validate(config);
+  if (!why.empty())
+    throw std::invalid_argument("TsdfMap: " + why);
+  block_side_m_ = config_.voxel_size_m * kBlockSide;
+}
+
+GridIndex TsdfMap::blockIndexOf(const Eigen::Vector3d& p_M) const
+{
+  return GridIndex(floorDiv(p_M.x() / block_side_m_), floorDiv(p_M.y() / block_side_m_),
+                   floorDiv(p_M.z() / block_side_m_));
+}
+
+Eigen::Vector3d TsdfMap::voxelCenter(const GridIndex& b, int x, int y, int z) const
+{
+  return (b.cast<double>() * kBlockSide + Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5)) *
+         config_.voxel_size_m;
+}
+
+const TsdfMap::Block* TsdfMap::block(const GridIndex& block_index) const
+{
+  const auto it = index_.find(packIndex(block_index));
+  return it == index_.end() ? nullptr : &blocks_[it->second];
+}
+
+std::size_t TsdfMap::allocate(const GridIndex& block_index, std::uint64_t key, bool* allocated)
+{
+  const auto inserted = index_.emplace(key, blocks_.size());
+  *allocated = inserted.second;
+  if (inserted.second)
+  {
+    blocks_.emplace_back();
+    blocks_.back().index = block_index;
+  }
+  return inserted.first->second;
+}
+
+std::size_t TsdfMap::memoryBytes() const
+{
+  // A node of the hash table: key, value and the next pointer, rounded up by the allocator.
+  const std::size_t node_bytes = 32;
+  return blocks_.size() * sizeof(Block) + index_.size() * node_bytes +
+         index_.bucket_count() * sizeof(void*) + changed_.capacity() * sizeof(std::size_t) +
+         touched_.capacity() * sizeof(std::size_t);
+}
+
+TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth, const Eigen::Isometry3d& T_M_C)
+{
+  if (depth.width_px <= 0 || depth.height_px <= 0 ||
+      depth.depth_m.size() != static_cast<std::size_t>(depth.width_px) * depth.height_px)
+  {
+    throw std::invalid_argument("TsdfMap::integrate: depth image size " +
+                                std::to_string(depth.width_px) + "x" +
+                                std::to_string(depth.height_px) + " does not match its " +
+                                std::to_string(depth.depth_m.size()) + " values");
+  }
+  if (!(depth.fx_px > 0.0 && depth.fy_px > 0.0 && std::isfinite(depth.cx_px) &&
+        std::isfinite(depth.cy_px)))
+  {
+    throw std::invalid_argument("TsdfMap::integrate: camera intrinsics must be positive");
+  }
+  IntegrationStats stats;
+  ++frame_;
+  touched_.clear();
+
+  // Pass 1: the blocks crossed by the truncation band of the sampled pixels. Consecutive
+  // samples mostly fall in the block of the previous one: that key is not looked up again.
+  const double trunc = config_.truncation_m;
+  const double step_m = 0.5 * block_side_m_;
+  const float z_min = static_cast<float>(config_.min_depth_m);
+  const float z_max = static_cast<float>(config_.max_depth_m);
+  const int stride = config_.allocation_stride_px;
+  std::uint64_t last_key = ~std::uint64_t{0};
+  for (int v = 0; v < depth.height_px; v += stride)
+  {
+    const float* row = depth.depth_m.data() + static_cast<std::size_t>(v) * depth.width_px;
+    for (int u = 0; u < depth.width_px; u += stride)
+    {
+      const float d = row[u];
+      if (!(d >= z_min && d <= z_max))
+        continue;
+      const Eigen::Vector3d ray_C((u - depth.cx_px) / depth.fx_px, (v - depth.cy_px) / depth.fy_px,
+                                  1.0);
+      const Eigen::Vector3d near_M = T_M_C * (ray_C * std::max(d - trunc, 0.0));
+      const Eigen::Vector3d far_M = T_M_C * (ray_C * (d + trunc));
+      const int samples = 1 + static_cast<int>(std::ceil((far_M - near_M).norm() / step_m));
+      for (int i = 0; i <= samples; ++i)
+      {
+        const GridIndex b = blockIndexOf(near_M + (far_M - near_M) * (double(i) / samples));
+        const std::uint64_t key = packIndex(b);
+        if (key == last_key)
+          continue;
+        last_key = key;
+        bool allocated = false;
+        const std::size_t i_block = allocate(b, key, &allocated);
+        stats.blocks_allocated += allocated;
+        Block& block = blocks_[i_block];
+        if (block.touched_frame != frame_)
+        {
+          block.touched_frame = frame_;
+          touched_.push_back(i_block);
+        }
+      }
+    }
+  }
+  for (const float d : depth.depth_m)
+    stats.pixels_with_depth += d >= z_min && d <= z_max;
+
+  // Pass 2: every voxel of those blocks against the pixel it projects to.
+  const Eigen::Isometry3d T_C_M = T_M_C.inverse();
+  const Eigen::Matrix3f R_C_M = T_C_M.linear().cast<float>();
+  const Eigen::Vector3f t_C_M = T_C_M.translation().cast<float>();
+  for (const std::size_t i : touched_)
+    updateBlock(i, depth, R_C_M, t_C_M, &stats);
+  stats.blocks_touched = touched_.size();
+  return stats;
+}
+
+void TsdfMap::updateBlock(std::size_t i_block, const DepthImage& depth,
+                          const Eigen::Matrix3f& R_C_M, const Eigen::Vector3f& t_C_M,
+                          IntegrationStats* stats)
+{
+  Block& block = blocks_[i_block];
+  const float vs = static_cast<float>(config_.voxel_size_m);
+  const Eigen::Vector3f first_M = voxelCenter(block.index, 0, 0, 0).cast<float>();
+  const Eigen::Vector3f first_C = R_C_M * first_M + t_C_M;
+  const Eigen::Vector3f dx = R_C_M.col(0) * vs, dy = R_C_M.col(1) * vs, dz = R_C_M.col(2) * vs;
+  const float fx = static_cast<float>(depth.fx_px), fy = static_cast<float>(depth.fy_px);
+  // Nearest pixel: u + 0.5 truncated, valid for u in [-0.5, width - 0.5).
+  const float cx = static_cast<float>(depth.cx_px) + 0.5f;
+  const float cy = static_cast<float>(depth.cy_px) + 0.5f;
+  const float u_end = static_cast<float>(depth.width_px), v_end = static_cast<float>(depth.height_px);
+  const float z_min = static_cast<float>(config_.min_depth_m);
+  const float z_max = static_cast<float>(config_.max_depth_m);
+  const float trunc = static_cast<float>(config_.truncation_m);
+  const float inv_trunc = 1.0f / trunc;
+  const float max_weight = config_.max_weight;
+  const float* image = depth.depth_m.data();
+  const int width = depth.width_px;
+  std::size_t updated = 0;
+  Voxel* voxel = block.voxels;
+  for (int z = 0; z < kBlockSide; ++z)
+  {
+    for (int y = 0; y < kBlockSide; ++y)
+    {
+      Eigen::Vector3f p_C = first_C + dy * static_cast<float>(y) + dz * static_cast<float>(z);
+      for (int x = 0; x < kBlockSide; ++x, p_C += dx, ++voxel)
+      {
+        if (p_C.z() < z_min)
+          continue;
+        const float inv_z = 1.0f / p_C.z();
+        const float u = fx * p_C.x() * inv_z + cx;
+        const float v = fy * p_C.y() * inv_z + cy;
+        if (!(u >= 0.0f && u < u_end && v >= 0.0f && v < v_end))
+          continue;
+        const float d = image[static_cast<int>(v) * width + static_cast<int>(u)];
+        if (!(d >= z_min && d <= z_max))
+          continue;
+        const float sdf = d - p_C.z();
+        if (sdf < -trunc)
+          continue;
+        const float tsdf = std::min(sdf * inv_trunc, 1.0f);
+        const float w = voxel->weight;
+        voxel->tsdf = (voxel->tsdf * w + tsdf) / (w + 1.0f);
+        voxel->weight = std::min(w + 1.0f, max_weight);
+        ++updated;
+      }
+    }
+  }
+  if (updated > 0 && !block.changed)
+  {
+    block.changed = true;
+    changed_.push_back(i_block);
+  }
+  stats->voxels_updated += updated;
+}
+
+std::vector<GridIndex> TsdfMap::takeChangedBlocks()
+{
+  std::vector<GridIndex> changed;
+  changed.reserve(changed_.size());
+  for (const std::size_t i : changed_)
+  {
+    blocks_[i].changed = false;
+    changed.push_back(blocks_[i].index);
+  }
+  changed_.clear();
+  return changed;
+}
+
+}  // namespace mapping
+}  // namespace surface_teleop
