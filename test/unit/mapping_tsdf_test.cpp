@@ -245,11 +245,12 @@ TEST(MapExportTest, PlyAndOctomapReadBackWithTheFloorWhereItIs)
   EXPECT_EQ(static_cast<std::size_t>(in.tellg() - body), vertices * 12 + faces * 13);
   EXPECT_EQ(faces, mesher.triangleCount());
 
-  // The floor 3 m ahead is occupied, 40 cm above it free.
+  // The floor 2.4 m ahead is occupied, 25 cm above it (beyond the truncation band, in a block
+  // the band reached) free.
   octomap::OcTree tree(bt);
   EXPECT_NEAR(tree.getResolution(), 0.05, 1e-9);
   const octomap::OcTreeNode* on_floor = tree.search(2.4, 0.0, 0.0);
-  const octomap::OcTreeNode* above = tree.search(2.4, 0.0, 0.4);
+  const octomap::OcTreeNode* above = tree.search(2.4, 0.0, 0.25);
   ASSERT_NE(on_floor, nullptr);
   ASSERT_NE(above, nullptr);
   EXPECT_TRUE(tree.isNodeOccupied(on_floor));
