@@ -11,7 +11,8 @@
 // Accuracy against the scene's analytic geometry: RMS distance of the mesh vertices to the
 // nearest true surface, share within 5 cm, and the share of the pillar's true surface seen by
 // the camera (within 6 m) that has a mesh vertex within 5 cm.
-//   bench_mapping [--frames N] [--octomap-frames N]
+//   bench_mapping [--frames N] [--octomap-frames N] [--max-depth M] [--min-weight W]
+//                 [--depth-step R]  (the map's max_depth_step_ratio)
 #include "surface_teleop/mapping/block_mesher.h"
 #include "surface_teleop/mapping/mapping_evaluation.h"
 #include "surface_teleop/mapping/tsdf_map.h"
@@ -87,12 +88,20 @@ int main(int argc, char** argv)
 {
   OrbitSpec orbit;
   int octomap_frames = 4;
+  BlockMesher::Config mesher_config;
+  TsdfMap::Config config;
   for (int i = 1; i + 1 < argc; i += 2)
   {
     if (!std::strcmp(argv[i], "--frames"))
       orbit.frames = std::max(2, std::atoi(argv[i + 1]));
     else if (!std::strcmp(argv[i], "--octomap-frames"))
       octomap_frames = std::max(1, std::atoi(argv[i + 1]));
+    else if (!std::strcmp(argv[i], "--max-depth"))
+      orbit.max_depth_m = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--min-weight"))
+      mesher_config.min_weight = static_cast<float>(std::atof(argv[i + 1]));
+    else if (!std::strcmp(argv[i], "--depth-step"))
+      config.max_depth_step_ratio = std::atof(argv[i + 1]);
   }
   omp_set_num_threads(1);
   open3d::utility::SetVerbosityLevel(open3d::utility::VerbosityLevel::Error);
@@ -111,10 +120,9 @@ int main(int argc, char** argv)
               1e-3 * (threadCpuMs() - t_render), static_cast<double>(depth_pixels) / frames.size());
 
   // --- ours ---
-  TsdfMap::Config config;
   config.max_depth_m = orbit.max_depth_m;
   TsdfMap map(config);
-  BlockMesher mesher(BlockMesher::Config{});
+  BlockMesher mesher(mesher_config);
   std::vector<double> integrate_ms, mesh_ms;
   std::size_t meshed_blocks = 0, voxels_updated = 0, blocks_touched = 0;
   for (std::size_t i = 0; i < frames.size(); ++i)

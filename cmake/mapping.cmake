@@ -44,3 +44,12 @@ if(Open3D_FOUND)
 else()
   message(WARNING "libopen3d-dev not found: bench_mapping is not built")
 endif()
+
+# The tsdf_mapper node and its ROS glue; its rostest flies nothing: the simulated M100 stands
+# in front of the pillar with ground-truth localization, stereo_depth feeds the mapper.
+surface_teleop_ros_library(surface_teleop_mapping_ros SOURCES src/ros/mapping_tsdf_mapper.cpp
+                           LIBS surface_teleop_ros surface_teleop_mapping)
+surface_teleop_node(tsdf_mapper SOURCES src/nodes/tsdf_mapper_node.cpp
+                    LIBS surface_teleop_mapping_ros)
+surface_teleop_rostest_script(tsdf_mapper_node DEPENDS tsdf_mapper m100_sim stereo_depth
+                              ground_truth_localization)

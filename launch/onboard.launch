@@ -2,7 +2,7 @@
   <!-- Everything that runs on the NUC: the autopilot bridge (simulated M100, or DJI's dji_sdk
        node started separately on the real vehicle), localization (stereo visual odometry fused
        with the IMU and the height sensors by the state estimator, or the simulator's truth),
-       dense stereo depth and the surface controller. -->
+       dense stereo depth, the TSDF map and the surface controller. -->
   <arg name="autopilot" default="sim" doc="sim: start m100_sim here | dji: a real dji_sdk node"/>
   <arg name="surface" default="cylinder" doc="config/surfaces/SURFACE.yaml"/>
   <arg name="surface_file" default="$(find surface_teleop)/config/surfaces/$(arg surface).yaml"
@@ -20,6 +20,9 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="camera" default="true" doc="sim: render the stereo pair (the VO needs it)"/>
   <arg name="perception" default="true" doc="stereo_depth on the stereo pair"/>
+  <arg name="mapping" default="true"
+       doc="tsdf_mapper on stereo_depth's disparity (needs perception): /map/mesh, ~save_map"/>
+  <arg name="mapper_config" default="$(find surface_teleop)/config/tsdf_mapper.yaml"/>
 
   <group if="$(eval autopilot == 'sim')">
     <include file="$(find surface_teleop)/launch/m100_sim.launch">
@@ -47,6 +50,11 @@
 
   <node if="$(arg perception)" pkg="surface_teleop" type="stereo_depth" name="stereo_depth"
         output="screen"/>
+  <!-- About 6 ms of one core per 5 Hz depth frame and 4 ms per 1 Hz mesh update (bench mapping) -->
+  <node if="$(eval str(mapping).lower() == 'true' and str(perception).lower() == 'true')"
+        pkg="surface_teleop" type="tsdf_mapper" name="tsdf_mapper" output="screen">
+    <rosparam command="load" file="$(arg mapper_config)"/>
+  </node>
 
   <node pkg="surface_teleop" type="surface_controller" name="surface_controller" output="screen"
         required="true">

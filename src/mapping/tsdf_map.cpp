@@ -40,6 +40,8 @@ std::string validate(const TsdfMap::Config& c)
         << c.min_depth_m << ", " << c.max_depth_m << ")";
   else if (!(c.max_weight >= 1.0f && c.max_weight <= 1e6f))
     why << "max_weight must be in [1, 1e6] (got " << c.max_weight << ")";
+  else if (!(c.max_depth_step_ratio >= 0.0 && c.max_depth_step_ratio <= 1.0))
+    why << "max_depth_step_ratio must be in [0, 1] (got " << c.max_depth_step_ratio << ")";
   else if (!(c.allocation_stride_px >= 1 && c.allocation_stride_px <= 16))
     why << "allocation_stride_px must be in [1, 16] (got " << c.allocation_stride_px << ")";
   return why.str();
@@ -140,6 +142,8 @@ TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth, const Eige
   IntegrationStats stats;
   ++frame_;
   touched_.clear();
+  filterDepth(depth, &filtered_);
+  const DepthImage& view = filtered_;
 
   // Pass 1: the blocks crossed by the truncation band of the sampled pixels. Consecutive
   // samples mostly fall in the block of the previous one: that key is not looked up again.
@@ -149,15 +153,15 @@ TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth, const Eige
   const float z_max = static_cast<float>(config_.max_depth_m);
   const int stride = config_.allocation_stride_px;
   std::uint64_t last_key = ~std::uint64_t{0};
-  for (int v = 0; v < depth.height_px; v += stride)
+  for (int v = 0; v < view.height_px; v += stride)
   {
-    const float* row = depth.depth_m.data() + static_cast<std::size_t>(v) * depth.width_px;
-    for (int u = 0; u < depth.width_px; u += stride)
+    const float* row = view.depth_m.data() + static_cast<std::size_t>(v) * view.width_px;
+    for (int u = 0; u < view.width_px; u += stride)
     {
       const float d = row[u];
       if (!(d >= z_min && d <= z_max))
         continue;
-      const Eigen::Vector3d ray_C((u - depth.cx_px) / depth.fx_px, (v - depth.cy_px) / depth.fy_px,
+      const Eigen::Vector3d ray_C((u - view.cx_px) / view.fx_px, (v - view.cy_px) / view.fy_px,
                                   1.0);
       const Eigen::Vector3d near_M = T_M_C * (ray_C * std::max(d - trunc, 0.0));
       const Eigen::Vector3d far_M = T_M_C * (ray_C * (d + trunc));
@@ -181,17 +185,51 @@ TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth, const Eige
       }
     }
   }
-  for (const float d : depth.depth_m)
-    stats.pixels_with_depth += d >= z_min && d <= z_max;
+  for (const float d : view.depth_m)
+    stats.pixels_with_depth += d > 0.0f;
 
   // Pass 2: every voxel of those blocks against the pixel it projects to.
   const Eigen::Isometry3d T_C_M = T_M_C.inverse();
   const Eigen::Matrix3f R_C_M = T_C_M.linear().cast<float>();
   const Eigen::Vector3f t_C_M = T_C_M.translation().cast<float>();
   for (const std::size_t i : touched_)
-    updateBlock(i, depth, R_C_M, t_C_M, &stats);
+    updateBlock(i, view, R_C_M, t_C_M, &stats);
   stats.blocks_touched = touched_.size();
   return stats;
+}
+
+void TsdfMap::filterDepth(const DepthImage& depth, DepthImage* filtered) const
+{
+  filtered->width_px = depth.width_px;
+  filtered->height_px = depth.height_px;
+  filtered->fx_px = depth.fx_px;
+  filtered->fy_px = depth.fy_px;
+  filtered->cx_px = depth.cx_px;
+  filtered->cy_px = depth.cy_px;
+  const int w = depth.width_px, h = depth.height_px;
+  const float z_min = static_cast<float>(config_.min_depth_m);
+  const float z_max = static_cast<float>(config_.max_depth_m);
+  const float ratio = static_cast<float>(config_.max_depth_step_ratio);
+  filtered->depth_m.resize(depth.depth_m.size());
+  const float* in = depth.depth_m.data();
+  float* out = filtered->depth_m.data();
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u)
+    {
+      const int i = v * w + u;
+      const float z = in[i];
+      float kept = z >= z_min && z <= z_max ? z : 0.0f;
+      if (kept > 0.0f && ratio > 0.0f)
+      {
+        // A neighbour without depth is no edge: holes are the matcher's, not the scene's.
+        const float step = ratio * z;
+        const auto edge = [&](int j) { return in[j] > 0.0f && std::abs(in[j] - z) > step; };
+        if ((u > 0 && edge(i - 1)) || (u + 1 < w && edge(i + 1)) || (v > 0 && edge(i - w)) ||
+            (v + 1 < h && edge(i + w)))
+          kept = 0.0f;
+      }
+      out[i] = kept;
+    }
 }
 
 void TsdfMap::updateBlock(std::size_t i_block, const DepthImage& depth,

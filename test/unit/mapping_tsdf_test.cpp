@@ -190,6 +190,24 @@ TEST(TsdfMapTest, BadDepthIsSkippedAndMalformedImagesRefused)
   EXPECT_THROW(map.integrate(no_intrinsics, Eigen::Isometry3d::Identity()), std::invalid_argument);
 }
 
+TEST(TsdfMapTest, DepthEdgesAreNotIntegrated)
+{
+  // Given a wall at 2 m in the left half of the image and one at 4 m in the right half
+  DepthImage d = emptyImage();
+  for (int v = 0; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u)
+      d.depth_m[v * d.width_px + u] = u < 320 ? 2.0f : 4.0f;
+  TsdfMap::Config keep_all;
+  keep_all.max_depth_step_ratio = 0.0;
+  TsdfMap unfiltered(keep_all);
+  TsdfMap filtered(TsdfMap::Config{});
+  const std::size_t n = d.depth_m.size();
+  // Then the two columns along the step are dropped, and only they
+  EXPECT_EQ(unfiltered.integrate(d, Eigen::Isometry3d::Identity()).pixels_with_depth, n);
+  EXPECT_EQ(filtered.integrate(d, Eigen::Isometry3d::Identity()).pixels_with_depth,
+            n - 2 * static_cast<std::size_t>(d.height_px));
+}
+
 TEST(TsdfMapTest, InvalidConfigNamesTheField)
 {
   TsdfMap::Config c;
@@ -201,6 +219,9 @@ TEST(TsdfMapTest, InvalidConfigNamesTheField)
   c = TsdfMap::Config();
   c.max_depth_m = 0.1;
   EXPECT_NE(validate(c).find("max_depth_m"), std::string::npos);
+  c = TsdfMap::Config();
+  c.max_depth_step_ratio = -0.1;
+  EXPECT_NE(validate(c).find("max_depth_step_ratio"), std::string::npos);
   c = TsdfMap::Config();
   c.allocation_stride_px = 0;
   EXPECT_NE(validate(c).find("allocation_stride_px"), std::string::npos);

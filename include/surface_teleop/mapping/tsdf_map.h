@@ -4,6 +4,7 @@
 // projective distance to the surface (Curless and Levoy 1996).
 //
 // Integration of one depth frame, in two passes:
+//   0. pixels at depth edges (a step to a neighbour above max_depth_step_ratio) are dropped;
 //   1. allocation: every allocation_stride_px-th pixel's ray segment [d - truncation,
 //      d + truncation] marks the blocks it crosses;
 //   2. projective update: each voxel of a marked block is projected into the image; where the
@@ -68,6 +69,11 @@ public:
     double max_depth_m = 6.0;
     // Cap of a voxel's weight: the mean keeps following a changing scene.
     float max_weight = 64.0f;
+    // A pixel whose depth differs from one of its four neighbours' by more than this share of
+    // its own is not integrated (0: all are): stereo depth is least reliable at depth edges,
+    // where a foreground's outline fattens over the background and mixed pixels float in
+    // between.
+    double max_depth_step_ratio = 0.05;
     // Allocation looks at every n-th pixel in both directions: a 40 cm block seen from 6 m
     // still spans 18 pixels, so n = 2 misses nothing but slivers.
     int allocation_stride_px = 2;
@@ -89,7 +95,7 @@ public:
 
   struct IntegrationStats
   {
-    std::size_t pixels_with_depth = 0;
+    std::size_t pixels_with_depth = 0;  // in range and not at a depth edge
     std::size_t blocks_touched = 0;   // blocks in the truncation band of this frame
     std::size_t blocks_allocated = 0;  // new this frame
     std::size_t voxels_updated = 0;
@@ -107,6 +113,8 @@ public:
   // std::invalid_argument when the image's size and data disagree or its intrinsics are not
   // positive.
   IntegrationStats integrate(const DepthImage& depth, const Eigen::Isometry3d& T_M_C);
+  // The depth integrate() uses: out of range and depth-edge pixels set to 0.
+  void filterDepth(const DepthImage& depth, DepthImage* filtered) const;
 
   // Blocks whose voxels changed since the previous call, each once.
   std::vector<GridIndex> takeChangedBlocks();
@@ -147,6 +155,7 @@ private:
   std::deque<Block> blocks_;  // a deque: blocks never move once allocated
   std::vector<std::size_t> changed_;
   std::vector<std::size_t> touched_;  // scratch of integrate()
+  DepthImage filtered_;                // scratch of integrate(): depth without its edges
   std::uint32_t frame_ = 0;
 };
 

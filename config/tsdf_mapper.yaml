@@ -1,0 +1,13 @@
+# tsdf_mapper (doc/tsdf_mapper.md): the on-board TSDF map and its mesh.
+voxel_size_m: 0.05
+truncation_m: 0.15        # three voxels
+min_depth_m: 0.3
+max_depth_m: 6.0          # the stereo depth error grows with z^2: 6 m is 2.3 cm per 0.05 px
+max_weight: 64.0
+allocation_stride_px: 2
+min_weight: 2.0           # observations a voxel needs before the mesh goes through it
+mesh_rate_hz: 1.0
+map_frame: map
+tf_timeout_s: 0.2
+save_directory: ""        # empty: $ROS_HOME (~/.ros)
+status_period_s: 10.0
