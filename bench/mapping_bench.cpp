@@ -55,7 +55,8 @@ Summary summarise(std::vector<double> ms)
   if (ms.empty())
     return s;
   std::sort(ms.begin(), ms.end());
-  s.median_ms = ms.size() % 2 ? ms[ms.size() / 2] : 0.5 * (ms[ms.size() / 2 - 1] + ms[ms.size() / 2]);
+  s.median_ms =
+      ms.size() % 2 ? ms[ms.size() / 2] : 0.5 * (ms[ms.size() / 2 - 1] + ms[ms.size() / 2]);
   s.max_ms = ms.back();
   for (double v : ms)
     s.mean_ms += v / ms.size();
@@ -106,9 +107,10 @@ int main(int argc, char** argv)
   omp_set_num_threads(1);
   open3d::utility::SetVerbosityLevel(open3d::utility::VerbosityLevel::Error);
 
-  std::printf("mapping benchmark: %d depth frames of the warehouse, 640x480, cylinder orbit "
-              "r = %.1f m over %.0f deg, depth <= %.0f m; one thread each\n",
-              orbit.frames, orbit.radius_m, orbit.arc_deg, orbit.max_depth_m);
+  std::printf(
+      "mapping benchmark: %d depth frames of the warehouse, 640x480, cylinder orbit "
+      "r = %.1f m over %.0f deg, depth <= %.0f m; one thread each\n",
+      orbit.frames, orbit.radius_m, orbit.arc_deg, orbit.max_depth_m);
   std::shared_ptr<const sim::Scene> scene;
   const double t_render = threadCpuMs();
   const std::vector<MappingFrame> frames = orbitFrames(SURFACE_TELEOP_SOURCE_DIR, orbit, &scene);
@@ -116,8 +118,9 @@ int main(int argc, char** argv)
   for (const MappingFrame& f : frames)
     for (float z : f.depth.depth_m)
       depth_pixels += z > 0.0f;
-  std::printf("frames rendered and matched in %.1f s; %.0f pixels with depth per frame on average\n",
-              1e-3 * (threadCpuMs() - t_render), static_cast<double>(depth_pixels) / frames.size());
+  std::printf(
+      "frames rendered and matched in %.1f s; %.0f pixels with depth per frame on average\n",
+      1e-3 * (threadCpuMs() - t_render), static_cast<double>(depth_pixels) / frames.size());
 
   // --- ours ---
   config.max_depth_m = orbit.max_depth_m;
@@ -147,7 +150,7 @@ int main(int argc, char** argv)
       open3d::pipelines::integration::TSDFVolumeColorType::NoColor);
   const DepthImage& d0 = frames.front().depth;
   const open3d::camera::PinholeCameraIntrinsic intrinsic(d0.width_px, d0.height_px, d0.fx_px,
-                                                          d0.fy_px, d0.cx_px, d0.cy_px);
+                                                         d0.fy_px, d0.cx_px, d0.cy_px);
   std::vector<double> open3d_ms;
   for (const MappingFrame& f : frames)
   {
@@ -172,7 +175,8 @@ int main(int argc, char** argv)
   {
     octomap::Pointcloud cloud;
     for (const Eigen::Vector3d& p : pointsInMap(frames[i]))
-      cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+      cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                      static_cast<float>(p.z()));
     const Eigen::Vector3d o = frames[i].T_M_C.translation();
     const double t0 = threadCpuMs();
     tree.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()));
@@ -181,9 +185,10 @@ int main(int argc, char** argv)
 
   const Summary ours = summarise(integrate_ms), mesh = summarise(mesh_ms);
   const Summary o3d = summarise(open3d_ms), octo = summarise(octomap_ms);
-  std::printf("\nintegration per frame, %.0f cm voxels, truncation %.0f cm (single core, "
-              "-march=x86-64-v3):\n",
-              100 * config.voxel_size_m, 100 * config.truncation_m);
+  std::printf(
+      "\nintegration per frame, %.0f cm voxels, truncation %.0f cm (single core, "
+      "-march=x86-64-v3):\n",
+      100 * config.voxel_size_m, 100 * config.truncation_m);
   printRow("ours (voxel-hashed TSDF, 8^3 blocks)", ours, static_cast<int>(integrate_ms.size()));
   printRow("Open3D ScalableTSDFVolume (0.16, 16^3 units)", o3d, static_cast<int>(open3d_ms.size()));
   printRow("OctoMap OcTree::insertPointCloud", octo, static_cast<int>(octomap_ms.size()));
@@ -213,21 +218,28 @@ int main(int argc, char** argv)
   }
   const std::size_t o3d_n = o3d_mesh->vertices_.size();
   std::printf("\naccuracy against the scene's true geometry:\n");
-  std::printf("  ours:   %zu triangles, vertex RMS %.2f cm (target <= 2.5 cm: %s), %.1f %% within "
-              "5 cm\n",
-              mesher.triangleCount(), 100 * a.rms_m, a.rms_m <= 0.025 ? "met" : "NOT met",
-              100 * a.within_5cm);
-  std::printf("          pillar seen (%zu samples, 2 cm apart) with the mesh within 5 cm: %.1f %% "
-              "(target >= 90 %%: %s)\n",
-              a.seen_samples, 100 * a.coverage, a.coverage >= 0.9 ? "met" : "NOT met");
+  std::printf(
+      "  ours:   %zu triangles, vertex RMS %.2f cm (target <= 2.5 cm: %s), %.1f %% within "
+      "5 cm\n",
+      mesher.triangleCount(), 100 * a.rms_m, a.rms_m <= 0.025 ? "met" : "NOT met",
+      100 * a.within_5cm);
+  std::printf(
+      "          pillar seen (%zu samples, 2 cm apart) with the mesh within 5 cm: %.1f %% "
+      "(target >= 90 %%: %s)\n",
+      a.seen_samples, 100 * a.coverage, a.coverage >= 0.9 ? "met" : "NOT met");
+  std::printf("          by nearest object (largest share of the squared error first):\n");
+  for (std::size_t i = 0; i < std::min<std::size_t>(6, a.by_object.size()); ++i)
+    std::printf("            %-24s %7zu vertices, RMS %.2f cm\n", a.by_object[i].object.c_str(),
+                a.by_object[i].vertices, 100 * a.by_object[i].rms_m);
   std::printf("  Open3D: %zu triangles, vertex RMS %.2f cm, %.1f %% within 5 cm\n",
               o3d_mesh->triangles_.size(), o3d_n ? 100 * std::sqrt(o3d_sq / o3d_n) : 0.0,
               o3d_n ? 100.0 * o3d_near / o3d_n : 0.0);
 
   const std::size_t voxels = map.blockCount() * TsdfMap::kBlockVoxels;
-  std::printf("\nmemory (ours): %zu blocks, %zu voxels, %.2f bytes per allocated voxel, %.1f MB in "
-              "total\n",
-              map.blockCount(), voxels, static_cast<double>(map.memoryBytes()) / voxels,
-              map.memoryBytes() / 1e6);
+  std::printf(
+      "\nmemory (ours): %zu blocks, %zu voxels, %.2f bytes per allocated voxel, %.1f MB in "
+      "total\n",
+      map.blockCount(), voxels, static_cast<double>(map.memoryBytes()) / voxels,
+      map.memoryBytes() / 1e6);
   return 0;
 }

@@ -35,7 +35,8 @@ bool writePly(const BlockMesher& mesher, const std::string& path, ExportStats* s
   face[0] = 3;
   for (std::size_t t = 0; t < triangles; ++t)
   {
-    const std::int32_t ids[3] = {static_cast<std::int32_t>(3 * t), static_cast<std::int32_t>(3 * t + 1),
+    const std::int32_t ids[3] = {static_cast<std::int32_t>(3 * t),
+                                 static_cast<std::int32_t>(3 * t + 1),
                                  static_cast<std::int32_t>(3 * t + 2)};
     std::memcpy(face + 1, ids, sizeof(ids));
     out.write(face, sizeof(face));
@@ -51,8 +52,8 @@ bool writePly(const BlockMesher& mesher, const std::string& path, ExportStats* s
   return true;
 }
 
-bool writeOctomap(const TsdfMap& map, float min_weight, const std::string& path,
-                  ExportStats* stats, std::string* why)
+bool writeOctomap(const TsdfMap& map, float min_weight, const std::string& path, ExportStats* stats,
+                  std::string* why)
 {
   const double voxel = map.config().voxel_size_m;
   // tsdf is distance / truncation: the surface's voxels are within half a diagonal of it.

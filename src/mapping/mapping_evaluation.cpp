@@ -3,7 +3,9 @@
 #include "surface_teleop/sim/stereo_renderer.h"
 #include "surface_teleop/vision/elas_matcher.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 namespace surface_teleop
@@ -152,12 +154,26 @@ MeshAccuracy evaluateMesh(const BlockMesher& mesher, const sim::Scene& scene,
   MeshAccuracy result;
   double sum_sq = 0.0;
   std::size_t near = 0;
+  std::vector<double> object_sum_sq(scene.objectNames().size(), 0.0);
+  std::vector<std::size_t> object_vertices(scene.objectNames().size(), 0);
   for (const auto& entry : mesher.meshes())
     for (const Eigen::Vector3f& p : entry.second.triangles_m)
     {
-      const double d = scene.distance(p.cast<double>());
+      double d = std::numeric_limits<double>::infinity();
+      int object = 0;
+      for (const sim::Face& face : scene.faces())
+      {
+        const double to_face = sim::distanceToFace(face, p.cast<double>());
+        if (to_face < d)
+        {
+          d = to_face;
+          object = face.object;
+        }
+      }
       sum_sq += d * d;
       near += d <= kNearM;
+      object_sum_sq[object] += d * d;
+      ++object_vertices[object];
       ++result.vertices;
     }
   if (result.vertices > 0)
@@ -165,6 +181,15 @@ MeshAccuracy evaluateMesh(const BlockMesher& mesher, const sim::Scene& scene,
     result.rms_m = std::sqrt(sum_sq / result.vertices);
     result.within_5cm = static_cast<double>(near) / result.vertices;
   }
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < object_vertices.size(); ++i)
+    if (object_vertices[i] > 0)
+      order.push_back(i);
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return object_sum_sq[a] > object_sum_sq[b]; });
+  for (const std::size_t i : order)
+    result.by_object.push_back({scene.objectNames()[i], object_vertices[i],
+                                std::sqrt(object_sum_sq[i] / object_vertices[i])});
 
   const VertexGrid grid(mesher);
   std::size_t covered = 0;

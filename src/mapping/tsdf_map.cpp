@@ -23,7 +23,8 @@ int floorDiv(double value)
 
 std::uint64_t packIndex(const GridIndex& index)
 {
-  const auto field = [](int v) { return static_cast<std::uint64_t>(v + kIndexOffset) & kIndexMask; };
+  const auto field = [](int v)
+  { return static_cast<std::uint64_t>(v + kIndexOffset) & kIndexMask; };
   return field(index.x()) | field(index.y()) << kIndexBits | field(index.z()) << (2 * kIndexBits);
 }
 
@@ -36,8 +37,8 @@ std::string validate(const TsdfMap::Config& c)
     why << "truncation_m must be within 1 and 20 voxel sizes (got " << c.truncation_m << " m for "
         << c.voxel_size_m << " m voxels)";
   else if (!(c.min_depth_m > 0.0 && c.max_depth_m > c.min_depth_m && c.max_depth_m <= 100.0))
-    why << "min_depth_m and max_depth_m must satisfy 0 < min < max <= 100 m (got "
-        << c.min_depth_m << ", " << c.max_depth_m << ")";
+    why << "min_depth_m and max_depth_m must satisfy 0 < min < max <= 100 m (got " << c.min_depth_m
+        << ", " << c.max_depth_m << ")";
   else if (!(c.max_weight >= 1.0f && c.max_weight <= 1e6f))
     why << "max_weight must be in [1, 1e6] (got " << c.max_weight << ")";
   else if (!(c.max_depth_step_ratio >= 0.0 && c.max_depth_step_ratio <= 1.0))
@@ -124,7 +125,8 @@ std::size_t TsdfMap::memoryBytes() const
          touched_.capacity() * sizeof(std::size_t);
 }
 
-TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth, const Eigen::Isometry3d& T_M_C)
+TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth,
+                                             const Eigen::Isometry3d& T_M_C)
 {
   if (depth.width_px <= 0 || depth.height_px <= 0 ||
       depth.depth_m.size() != static_cast<std::size_t>(depth.width_px) * depth.height_px)
@@ -245,7 +247,8 @@ void TsdfMap::updateBlock(std::size_t i_block, const DepthImage& depth,
   // Nearest pixel: u + 0.5 truncated, valid for u in [-0.5, width - 0.5).
   const float cx = static_cast<float>(depth.cx_px) + 0.5f;
   const float cy = static_cast<float>(depth.cy_px) + 0.5f;
-  const float u_end = static_cast<float>(depth.width_px), v_end = static_cast<float>(depth.height_px);
+  const float u_end = static_cast<float>(depth.width_px),
+              v_end = static_cast<float>(depth.height_px);
   const float z_min = static_cast<float>(config_.min_depth_m);
   const float z_max = static_cast<float>(config_.max_depth_m);
   const float trunc = static_cast<float>(config_.truncation_m);

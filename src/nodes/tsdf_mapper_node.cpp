@@ -44,10 +44,11 @@ public:
                                  &TsdfMapperNode::onMeshTimer, this);
     status_timer_ = nh.createTimer(ros::Duration(params_.status_period_s),
                                    &TsdfMapperNode::onStatusTimer, this);
-    ROS_INFO("tsdf_mapper: %.3f m voxels, truncation %.3f m, depth [%.2f, %.2f] m, mesh at %.1f Hz "
-             "in %s",
-             params_.map.voxel_size_m, params_.map.truncation_m, params_.map.min_depth_m,
-             params_.map.max_depth_m, params_.mesh_rate_hz, params_.map_frame.c_str());
+    ROS_INFO(
+        "tsdf_mapper: %.3f m voxels, truncation %.3f m, depth [%.2f, %.2f] m, mesh at %.1f Hz "
+        "in %s",
+        params_.map.voxel_size_m, params_.map.truncation_m, params_.map.min_depth_m,
+        params_.map.max_depth_m, params_.mesh_rate_hz, params_.map_frame.c_str());
   }
 
 private:
@@ -82,7 +83,8 @@ private:
     }
     catch (const tf2::TransformException& e)
     {
-      ROS_WARN_THROTTLE(5.0, "tsdf_mapper: no pose of '%s' in '%s' at the disparity's stamp, frame "
+      ROS_WARN_THROTTLE(5.0,
+                        "tsdf_mapper: no pose of '%s' in '%s' at the disparity's stamp, frame "
                         "dropped: %s",
                         camera_frame.c_str(), params_.map_frame.c_str(), e.what());
       ++dropped_;
@@ -134,19 +136,21 @@ private:
     const double bytes_per_s = elapsed_s > 0.0 ? bytes_sent_ / elapsed_s : 0.0;
     const double integrate_ms = integrated_ ? integrate_ms_ / integrated_ : 0.0;
     const double mesh_ms = mesh_updates_ ? mesh_ms_ / mesh_updates_ : 0.0;
-    ROS_INFO("tsdf_mapper: %zu frames integrated (%zu dropped), %.2f ms per frame; %zu blocks, "
-             "%.1f MB; mesh %zu triangles, %.2f ms per update, last %zu blocks in %u bytes; "
-             "/map/mesh %.1f kB/s over %.0f s",
-             integrated_, dropped_, integrate_ms, map_.blockCount(), map_.memoryBytes() / 1e6,
-             mesher_.triangleCount(), mesh_ms, last_mesh_blocks_, last_mesh_bytes_,
-             bytes_per_s / 1e3, elapsed_s);
+    ROS_INFO(
+        "tsdf_mapper: %zu frames integrated (%zu dropped), %.2f ms per frame; %zu blocks, "
+        "%.1f MB; mesh %zu triangles, %.2f ms per update, last %zu blocks in %u bytes; "
+        "/map/mesh %.1f kB/s over %.0f s",
+        integrated_, dropped_, integrate_ms, map_.blockCount(), map_.memoryBytes() / 1e6,
+        mesher_.triangleCount(), mesh_ms, last_mesh_blocks_, last_mesh_bytes_, bytes_per_s / 1e3,
+        elapsed_s);
     diagnostic_msgs::DiagnosticStatus status;
     status.name = "tsdf_mapper";
     status.hardware_id = params_.map_frame;
     status.level = integrated_ > 0 ? diagnostic_msgs::DiagnosticStatus::OK
                                    : diagnostic_msgs::DiagnosticStatus::WARN;
     status.message = integrated_ > 0 ? "mapping" : "no depth frame integrated yet";
-    auto add = [&status](const std::string& key, double value) {
+    auto add = [&status](const std::string& key, double value)
+    {
       diagnostic_msgs::KeyValue kv;
       kv.key = key;
       kv.value = std::to_string(value);

@@ -80,11 +80,10 @@ bool depthFromDisparityMsg(const stereo_msgs::DisparityImage& disparity,
     *why = reason.str();
     return false;
   }
-  *depth = mapping::depthFromDisparity(reinterpret_cast<const float*>(image.data.data()),
-                                       static_cast<int>(image.width), static_cast<int>(image.height),
-                                       static_cast<int>(image.step / sizeof(float)), disparity.f,
-                                       left_info.P[5], left_info.P[2], left_info.P[6], disparity.T,
-                                       min_depth_m, max_depth_m);
+  *depth = mapping::depthFromDisparity(
+      reinterpret_cast<const float*>(image.data.data()), static_cast<int>(image.width),
+      static_cast<int>(image.height), static_cast<int>(image.step / sizeof(float)), disparity.f,
+      left_info.P[5], left_info.P[2], left_info.P[6], disparity.T, min_depth_m, max_depth_m);
   return true;
 }
 
@@ -94,7 +93,8 @@ int markerId(const mapping::GridIndex& b)
 }
 
 void toMarker(const mapping::GridIndex& block_index, const mapping::BlockMesh* mesh,
-              double block_side_m, const std_msgs::Header& header, visualization_msgs::Marker* marker)
+              double block_side_m, const std_msgs::Header& header,
+              visualization_msgs::Marker* marker)
 {
   marker->header = header;
   marker->ns = "tsdf_mesh";

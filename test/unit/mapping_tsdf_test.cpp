@@ -8,13 +8,13 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <random>
 #include <string>
-#include <unistd.h>
 
 namespace surface_teleop
 {

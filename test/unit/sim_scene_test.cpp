@@ -101,8 +101,7 @@ TEST(SceneTest, CylinderSurfaceIsFreeAndFacesThePillar)
     {
       const Eigen::Vector3d p = axis + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z);
       // The floor is 1 m under the surface's bottom edge; nothing else is closer.
-      ASSERT_GT(scene.distance(p), 0.99)
-          << "obstacle near the cylinder at " << p.transpose();
+      ASSERT_GT(scene.distance(p), 0.99) << "obstacle near the cylinder at " << p.transpose();
       // The pillar, 0.5 m from the axis, is what the camera looks at from the surface.
       EXPECT_NEAR(scene.distance(p, "pillar"), r - 0.5, 0.3);
     }

@@ -31,8 +31,8 @@ bool writePly(const BlockMesher& mesher, const std::string& path, ExportStats* s
 // min_weight is occupied when the surface passes through it (|distance| below half its
 // diagonal), free when it is a full truncation distance in front of the surface. Returns false
 // with *why set when the file cannot be written.
-bool writeOctomap(const TsdfMap& map, float min_weight, const std::string& path,
-                  ExportStats* stats, std::string* why);
+bool writeOctomap(const TsdfMap& map, float min_weight, const std::string& path, ExportStats* stats,
+                  std::string* why);
 
 }  // namespace mapping
 }  // namespace surface_teleop

@@ -29,15 +29,15 @@ struct OrbitSpec
   // Height of base_link, from start to end along the arc (a slow climb, as in the mission).
   double start_height_m = 2.5;
   double end_height_m = 4.0;
-  int frames = 60;  // evenly spread over the arc
+  int frames = 60;           // evenly spread over the arc
   double max_depth_m = 6.0;  // depth beyond this is dropped, as by the mapper
 };
 
 struct MappingFrame
 {
-  DepthImage depth;                  // from the stereo matcher, the node's input
-  std::vector<float> true_depth_m;   // the renderer's, same layout (+inf: nothing)
-  Eigen::Isometry3d T_M_C;           // the left optical frame in the map frame
+  DepthImage depth;                 // from the stereo matcher, the node's input
+  std::vector<float> true_depth_m;  // the renderer's, same layout (+inf: nothing)
+  Eigen::Isometry3d T_M_C;          // the left optical frame in the map frame
 };
 
 // Renders and matches the frames of `orbit` in config/scenes/warehouse.yaml (origin
@@ -45,11 +45,20 @@ struct MappingFrame
 std::vector<MappingFrame> orbitFrames(const std::string& source_dir, const OrbitSpec& orbit,
                                       std::shared_ptr<const sim::Scene>* scene);
 
+struct ObjectAccuracy
+{
+  std::string object;  // the scene object nearest to the vertices
+  std::size_t vertices = 0;
+  double rms_m = 0.0;
+};
+
 struct MeshAccuracy
 {
   std::size_t vertices = 0;
   double rms_m = 0.0;       // of the vertices' distances to the nearest true surface
   double within_5cm = 0.0;  // share of the vertices within 5 cm of it
+  // The same by nearest object, largest share of the squared error first.
+  std::vector<ObjectAccuracy> by_object;
   // Samples (2 cm apart) of the inspected structure's true surface seen by at least one frame
   // in its depth range, and the share of them with a mesh vertex within 5 cm.
   std::size_t seen_samples = 0;

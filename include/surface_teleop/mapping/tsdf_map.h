@@ -81,23 +81,23 @@ public:
 
   struct Voxel
   {
-    float tsdf = 1.0f;  // truncated signed distance / truncation_m, in [-1, 1]
+    float tsdf = 1.0f;    // truncated signed distance / truncation_m, in [-1, 1]
     float weight = 0.0f;  // 0: never observed
   };
 
   struct Block
   {
     GridIndex index;
-    Voxel voxels[kBlockVoxels];  // x fastest, then y, then z
-    bool changed = false;        // since the last takeChangedBlocks()
+    Voxel voxels[kBlockVoxels];       // x fastest, then y, then z
+    bool changed = false;             // since the last takeChangedBlocks()
     std::uint32_t touched_frame = 0;  // the last integrate() whose band crossed it
   };
 
   struct IntegrationStats
   {
     std::size_t pixels_with_depth = 0;  // in range and not at a depth edge
-    std::size_t blocks_touched = 0;   // blocks in the truncation band of this frame
-    std::size_t blocks_allocated = 0;  // new this frame
+    std::size_t blocks_touched = 0;     // blocks in the truncation band of this frame
+    std::size_t blocks_allocated = 0;   // new this frame
     std::size_t voxels_updated = 0;
   };
 
@@ -155,7 +155,7 @@ private:
   std::deque<Block> blocks_;  // a deque: blocks never move once allocated
   std::vector<std::size_t> changed_;
   std::vector<std::size_t> touched_;  // scratch of integrate()
-  DepthImage filtered_;                // scratch of integrate(): depth without its edges
+  DepthImage filtered_;               // scratch of integrate(): depth without its edges
   std::uint32_t frame_ = 0;
 };
 

@@ -22,11 +22,11 @@ struct TsdfMapperParams
 {
   mapping::TsdfMap::Config map;
   mapping::BlockMesher::Config mesher;
-  double mesh_rate_hz = 1.0;         // /map/mesh updates
-  std::string map_frame = "map";     // the TSDF's frame (REP-105)
-  double tf_timeout_s = 0.2;         // wait for the camera's pose at the frame's stamp
-  std::string save_directory;        // ~save_map's folder; empty: $ROS_HOME (or ~/.ros)
-  double status_period_s = 10.0;     // the log line with the figures
+  double mesh_rate_hz = 1.0;      // /map/mesh updates
+  std::string map_frame = "map";  // the TSDF's frame (REP-105)
+  double tf_timeout_s = 0.2;      // wait for the camera's pose at the frame's stamp
+  std::string save_directory;     // ~save_map's folder; empty: $ROS_HOME (or ~/.ros)
+  double status_period_s = 10.0;  // the log line with the figures
 };
 
 // Reads every parameter of the private NodeHandle (names = the fields' names, the map's and
@@ -48,7 +48,8 @@ int markerId(const mapping::GridIndex& block_index);
 // Coloured by the block's height (one colour per block: per-vertex colours would cost 16 bytes
 // a vertex more).
 void toMarker(const mapping::GridIndex& block_index, const mapping::BlockMesh* mesh,
-              double block_side_m, const std_msgs::Header& header, visualization_msgs::Marker* marker);
+              double block_side_m, const std_msgs::Header& header,
+              visualization_msgs::Marker* marker);
 
 }  // namespace ros_glue
 }  // namespace surface_teleop
