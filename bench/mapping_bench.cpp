@@ -12,7 +12,8 @@
 // nearest true surface, share within 5 cm, and the share of the pillar's true surface seen by
 // the camera (within 6 m) that has a mesh vertex within 5 cm.
 //   bench_mapping [--frames N] [--octomap-frames N] [--max-depth M] [--min-weight W]
-//                 [--depth-step R]  (the map's max_depth_step_ratio)
+//                 [--depth-step R] [--edge-radius PX]  (the map's depth-edge filter)
+//                 [--full-weight-depth M]
 #include "surface_teleop/mapping/block_mesher.h"
 #include "surface_teleop/mapping/mapping_evaluation.h"
 #include "surface_teleop/mapping/tsdf_map.h"
@@ -103,6 +104,10 @@ int main(int argc, char** argv)
       mesher_config.min_weight = static_cast<float>(std::atof(argv[i + 1]));
     else if (!std::strcmp(argv[i], "--depth-step"))
       config.max_depth_step_ratio = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--full-weight-depth"))
+      config.full_weight_depth_m = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--edge-radius"))
+      config.depth_edge_radius_px = std::atoi(argv[i + 1]);
   }
   omp_set_num_threads(1);
   open3d::utility::SetVerbosityLevel(open3d::utility::VerbosityLevel::Error);
@@ -127,7 +132,7 @@ int main(int argc, char** argv)
   TsdfMap map(config);
   BlockMesher mesher(mesher_config);
   std::vector<double> integrate_ms, mesh_ms;
-  std::size_t meshed_blocks = 0, voxels_updated = 0, blocks_touched = 0;
+  std::size_t meshed_blocks = 0, voxels_updated = 0, blocks_touched = 0, mesh_vertices_sent = 0;
   for (std::size_t i = 0; i < frames.size(); ++i)
   {
     const double t0 = threadCpuMs();
@@ -138,8 +143,12 @@ int main(int argc, char** argv)
     if ((i + 1) % kMeshEveryFrames == 0 || i + 1 == frames.size())
     {
       const double t1 = threadCpuMs();
-      meshed_blocks += mesher.update(&map).size();
+      const std::vector<GridIndex> changed = mesher.update(&map);
       mesh_ms.push_back(threadCpuMs() - t1);
+      meshed_blocks += changed.size();
+      for (const GridIndex& b : changed)
+        if (const BlockMesh* m = mesher.mesh(b))
+          mesh_vertices_sent += m->triangles_m.size();
     }
   }
 
@@ -205,6 +214,12 @@ int main(int argc, char** argv)
   std::printf("  %.0f block meshes changed per update; target <= 10 ms: %s\n",
               static_cast<double>(meshed_blocks) / mesh_ms.size(),
               mesh.median_ms <= 10.0 ? "met" : "NOT met");
+  // What the node sends for these meshes: a geometry_msgs/Point (3 float64) a vertex and about
+  // 170 bytes of marker fields a block (the node logs the exact serialized size).
+  const double bytes_per_update =
+      (24.0 * mesh_vertices_sent + 170.0 * meshed_blocks) / static_cast<double>(mesh_ms.size());
+  std::printf("  /map/mesh at 1 Hz (5 Hz depth): about %.0f kB per update, i.e. kB/s\n",
+              bytes_per_update / 1e3);
   std::printf("  Open3D ExtractTriangleMesh of the whole volume, once: %.1f ms\n", o3d_mesh_ms);
 
   const MeshAccuracy a = evaluateMesh(mesher, *scene, frames, "pillar", orbit.max_depth_m);

@@ -39,10 +39,14 @@ std::string validate(const TsdfMap::Config& c)
   else if (!(c.min_depth_m > 0.0 && c.max_depth_m > c.min_depth_m && c.max_depth_m <= 100.0))
     why << "min_depth_m and max_depth_m must satisfy 0 < min < max <= 100 m (got " << c.min_depth_m
         << ", " << c.max_depth_m << ")";
+  else if (!(c.full_weight_depth_m > 0.0))
+    why << "full_weight_depth_m must be > 0 (got " << c.full_weight_depth_m << ")";
   else if (!(c.max_weight >= 1.0f && c.max_weight <= 1e6f))
     why << "max_weight must be in [1, 1e6] (got " << c.max_weight << ")";
   else if (!(c.max_depth_step_ratio >= 0.0 && c.max_depth_step_ratio <= 1.0))
     why << "max_depth_step_ratio must be in [0, 1] (got " << c.max_depth_step_ratio << ")";
+  else if (!(c.depth_edge_radius_px >= 1 && c.depth_edge_radius_px <= 8))
+    why << "depth_edge_radius_px must be in [1, 8] (got " << c.depth_edge_radius_px << ")";
   else if (!(c.allocation_stride_px >= 1 && c.allocation_stride_px <= 16))
     why << "allocation_stride_px must be in [1, 16] (got " << c.allocation_stride_px << ")";
   return why.str();
@@ -200,7 +204,7 @@ TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth,
   return stats;
 }
 
-void TsdfMap::filterDepth(const DepthImage& depth, DepthImage* filtered) const
+void TsdfMap::filterDepth(const DepthImage& depth, DepthImage* filtered)
 {
   filtered->width_px = depth.width_px;
   filtered->height_px = depth.height_px;
@@ -209,29 +213,65 @@ void TsdfMap::filterDepth(const DepthImage& depth, DepthImage* filtered) const
   filtered->cx_px = depth.cx_px;
   filtered->cy_px = depth.cy_px;
   const int w = depth.width_px, h = depth.height_px;
+  const std::size_t n = depth.depth_m.size();
   const float z_min = static_cast<float>(config_.min_depth_m);
   const float z_max = static_cast<float>(config_.max_depth_m);
   const float ratio = static_cast<float>(config_.max_depth_step_ratio);
-  filtered->depth_m.resize(depth.depth_m.size());
-  const float* in = depth.depth_m.data();
+  const int r = config_.depth_edge_radius_px;
+  filtered->depth_m.resize(n);
   float* out = filtered->depth_m.data();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const float z = depth.depth_m[i];
+    out[i] = z >= z_min && z <= z_max ? z : 0.0f;
+  }
+  if (!(ratio > 0.0f))
+    return;
+  // Edge pixels: a step to a 4-neighbour above the ratio of their own depth (a pixel without
+  // depth is no edge: holes are the matcher's, not the scene's). Then the mask is dilated by r
+  // with running counts along rows, then columns: O(1) a pixel whatever r.
+  edge_scratch_.assign(n, 0);
+  const auto step = [&](int i, int j)
+  { return out[j] > 0.0f && std::abs(out[j] - out[i]) > ratio * out[i]; };
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u)
     {
       const int i = v * w + u;
-      const float z = in[i];
-      float kept = z >= z_min && z <= z_max ? z : 0.0f;
-      if (kept > 0.0f && ratio > 0.0f)
-      {
-        // A neighbour without depth is no edge: holes are the matcher's, not the scene's.
-        const float step = ratio * z;
-        const auto edge = [&](int j) { return in[j] > 0.0f && std::abs(in[j] - z) > step; };
-        if ((u > 0 && edge(i - 1)) || (u + 1 < w && edge(i + 1)) || (v > 0 && edge(i - w)) ||
-            (v + 1 < h && edge(i + w)))
-          kept = 0.0f;
-      }
-      out[i] = kept;
+      if (out[i] > 0.0f && ((u > 0 && step(i, i - 1)) || (u + 1 < w && step(i, i + 1)) ||
+                            (v > 0 && step(i, i - w)) || (v + 1 < h && step(i, i + w))))
+        edge_scratch_[i] = 1;
     }
+  near_edge_scratch_.assign(n, 0);
+  for (int v = 0; v < h; ++v)
+  {
+    const std::uint8_t* row = edge_scratch_.data() + v * w;
+    int count = 0;  // edges in [u - r, u + r]
+    for (int u = 0; u < std::min(r, w); ++u)
+      count += row[u];
+    for (int u = 0; u < w; ++u)
+    {
+      if (u + r < w)
+        count += row[u + r];
+      if (u - r - 1 >= 0)
+        count -= row[u - r - 1];
+      near_edge_scratch_[v * w + u] = count > 0;
+    }
+  }
+  for (int u = 0; u < w; ++u)
+  {
+    int count = 0;
+    for (int v = 0; v < std::min(r, h); ++v)
+      count += near_edge_scratch_[v * w + u];
+    for (int v = 0; v < h; ++v)
+    {
+      if (v + r < h)
+        count += near_edge_scratch_[(v + r) * w + u];
+      if (v - r - 1 >= 0)
+        count -= near_edge_scratch_[(v - r - 1) * w + u];
+      if (count > 0)
+        out[v * w + u] = 0.0f;
+    }
+  }
 }
 
 void TsdfMap::updateBlock(std::size_t i_block, const DepthImage& depth,
@@ -254,6 +294,8 @@ void TsdfMap::updateBlock(std::size_t i_block, const DepthImage& depth,
   const float trunc = static_cast<float>(config_.truncation_m);
   const float inv_trunc = 1.0f / trunc;
   const float max_weight = config_.max_weight;
+  const float full_weight_sq =
+      static_cast<float>(config_.full_weight_depth_m * config_.full_weight_depth_m);
   const float* image = depth.depth_m.data();
   const int width = depth.width_px;
   std::size_t updated = 0;
@@ -279,9 +321,10 @@ void TsdfMap::updateBlock(std::size_t i_block, const DepthImage& depth,
         if (sdf < -trunc)
           continue;
         const float tsdf = std::min(sdf * inv_trunc, 1.0f);
+        const float w_obs = std::min(1.0f, full_weight_sq * inv_z * inv_z);
         const float w = voxel->weight;
-        voxel->tsdf = (voxel->tsdf * w + tsdf) / (w + 1.0f);
-        voxel->weight = std::min(w + 1.0f, max_weight);
+        voxel->tsdf = (voxel->tsdf * w + tsdf * w_obs) / (w + w_obs);
+        voxel->weight = std::min(w + w_obs, max_weight);
         ++updated;
       }
     }

@@ -4,13 +4,15 @@
 // projective distance to the surface (Curless and Levoy 1996).
 //
 // Integration of one depth frame, in two passes:
-//   0. pixels at depth edges (a step to a neighbour above max_depth_step_ratio) are dropped;
+//   0. pixels within depth_edge_radius_px of a depth edge (a step between neighbours above
+//      max_depth_step_ratio of the depth) are dropped;
 //   1. allocation: every allocation_stride_px-th pixel's ray segment [d - truncation,
 //      d + truncation] marks the blocks it crosses;
 //   2. projective update: each voxel of a marked block is projected into the image; where the
 //      pixel has a depth d and the voxel lies at z along the optical axis,
 //      sdf = d - z (positive in front of the surface); a voxel with sdf >= -truncation takes
-//      tsdf = min(sdf, truncation) / truncation into its mean with weight 1 (up to max_weight).
+//      tsdf = min(sdf, truncation) / truncation into its mean with weight
+//      min(1, (full_weight_depth_m / d)^2) (up to max_weight).
 // The blocks whose voxels changed are remembered until takeChangedBlocks() (the mesher's input).
 //
 // Frames: the map frame M (REP-105 `map`), the camera frame C (optical: z forward, x right,
@@ -67,13 +69,19 @@ public:
     // Depths outside this range are not integrated (the stereo depth error grows with z^2).
     double min_depth_m = 0.3;
     double max_depth_m = 6.0;
+    // An observation nearer than this counts 1, a farther one (full_weight_depth_m / z)^2: the
+    // stereo depth's error grows with z^2, so a far view of a surface also seen from near
+    // counts less, and one seen only from far needs more views to reach the mesher's
+    // min_weight.
+    double full_weight_depth_m = 4.0;
     // Cap of a voxel's weight: the mean keeps following a changing scene.
     float max_weight = 64.0f;
-    // A pixel whose depth differs from one of its four neighbours' by more than this share of
-    // its own is not integrated (0: all are): stereo depth is least reliable at depth edges,
-    // where a foreground's outline fattens over the background and mixed pixels float in
-    // between.
+    // A pixel within depth_edge_radius_px (square window) of a depth edge, a step between
+    // 4-neighbours above max_depth_step_ratio of the depth, is not integrated (ratio 0: all
+    // are): stereo depth is least reliable there, where the foreground's outline fattens over
+    // the background and the matcher's smoothing leaves mixed depths a few pixels wide.
     double max_depth_step_ratio = 0.05;
+    int depth_edge_radius_px = 4;
     // Allocation looks at every n-th pixel in both directions: a 40 cm block seen from 6 m
     // still spans 18 pixels, so n = 2 misses nothing but slivers.
     int allocation_stride_px = 2;
@@ -113,8 +121,6 @@ public:
   // std::invalid_argument when the image's size and data disagree or its intrinsics are not
   // positive.
   IntegrationStats integrate(const DepthImage& depth, const Eigen::Isometry3d& T_M_C);
-  // The depth integrate() uses: out of range and depth-edge pixels set to 0.
-  void filterDepth(const DepthImage& depth, DepthImage* filtered) const;
 
   // Blocks whose voxels changed since the previous call, each once.
   std::vector<GridIndex> takeChangedBlocks();
@@ -144,6 +150,8 @@ public:
   std::size_t memoryBytes() const;
 
 private:
+  // The depth integrate() uses: out-of-range pixels and those near depth edges set to 0.
+  void filterDepth(const DepthImage& depth, DepthImage* filtered);
   // Index in blocks_ of the block, allocated when new.
   std::size_t allocate(const GridIndex& block_index, std::uint64_t key, bool* allocated);
   void updateBlock(std::size_t i_block, const DepthImage& depth, const Eigen::Matrix3f& R_C_M,
@@ -156,6 +164,7 @@ private:
   std::vector<std::size_t> changed_;
   std::vector<std::size_t> touched_;  // scratch of integrate()
   DepthImage filtered_;               // scratch of integrate(): depth without its edges
+  std::vector<std::uint8_t> edge_scratch_, near_edge_scratch_;  // scratch of filterDepth()
   std::uint32_t frame_ = 0;
 };
 
