@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -227,51 +228,99 @@ void TsdfMap::filterDepth(const DepthImage& depth, DepthImage* filtered)
   }
   if (!(ratio > 0.0f))
     return;
-  // Edge pixels: a step to a 4-neighbour above the ratio of their own depth (a pixel without
-  // depth is no edge: holes are the matcher's, not the scene's). Then the mask is dilated by r
-  // with running counts along rows, then columns: O(1) a pixel whatever r.
-  edge_scratch_.assign(n, 0);
-  const auto step = [&](int i, int j)
-  { return out[j] > 0.0f && std::abs(out[j] - out[i]) > ratio * out[i]; };
-  for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u)
-    {
-      const int i = v * w + u;
-      if (out[i] > 0.0f && ((u > 0 && step(i, i - 1)) || (u + 1 < w && step(i, i + 1)) ||
-                            (v > 0 && step(i, i - w)) || (v + 1 < h && step(i, i + w))))
-        edge_scratch_[i] = 1;
-    }
-  near_edge_scratch_.assign(n, 0);
+  // Nearest and farthest depth within r of each pixel (square window; a pixel without depth
+  // takes no part: holes are the matcher's, not the scene's), rows then columns.
+  constexpr float kNoNear = std::numeric_limits<float>::infinity();
+  near_m_.resize(n);
+  far_m_.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    near_m_[i] = out[i] > 0.0f ? out[i] : kNoNear;
+    far_m_[i] = out[i];
+  }
+  const auto nearer = [](float a, float b) { return std::min(a, b); };
+  const auto farther = [](float a, float b) { return std::max(a, b); };
   for (int v = 0; v < h; ++v)
   {
-    const std::uint8_t* row = edge_scratch_.data() + v * w;
-    int count = 0;  // edges in [u - r, u + r]
-    for (int u = 0; u < std::min(r, w); ++u)
-      count += row[u];
-    for (int u = 0; u < w; ++u)
-    {
-      if (u + r < w)
-        count += row[u + r];
-      if (u - r - 1 >= 0)
-        count -= row[u - r - 1];
-      near_edge_scratch_[v * w + u] = count > 0;
-    }
+    slidingExtremum(near_m_.data() + v * w, w, 1, r, kNoNear, nearer);
+    slidingExtremum(far_m_.data() + v * w, w, 1, r, 0.0f, farther);
   }
-  for (int u = 0; u < w; ++u)
+  slidingExtremumOfColumns(near_m_.data(), w, h, r, kNoNear, nearer);
+  slidingExtremumOfColumns(far_m_.data(), w, h, r, 0.0f, farther);
+  for (std::size_t i = 0; i < n; ++i)
   {
-    int count = 0;
-    for (int v = 0; v < std::min(r, h); ++v)
-      count += near_edge_scratch_[v * w + u];
-    for (int v = 0; v < h; ++v)
+    const float z = out[i];
+    if (z > 0.0f && (far_m_[i] - z > ratio * z || z - near_m_[i] > ratio * z))
+      out[i] = 0.0f;
+  }
+}
+
+template <typename Extremum>
+void TsdfMap::slidingExtremumOfColumns(float* image, int w, int h, int r, float neutral,
+                                       Extremum extremum)
+{
+  // The same as slidingExtremum() down every column at once, a whole row at a time (the
+  // inner loops run along rows: contiguous and vectorised).
+  const int k = 2 * r + 1;
+  const int padded = h + 2 * r;
+  const std::size_t row = static_cast<std::size_t>(w);
+  line_.assign(row, neutral);
+  const auto in = [&](int i) { return i >= r && i < r + h ? image + (i - r) * row : line_.data(); };
+  prefix_.resize(padded * row);
+  suffix_.resize(padded * row);
+  for (int start = 0; start < padded; start += k)
+  {
+    const int end = std::min(start + k, padded);
+    std::copy(in(start), in(start) + row, prefix_.begin() + start * row);
+    for (int i = start + 1; i < end; ++i)
     {
-      if (v + r < h)
-        count += near_edge_scratch_[(v + r) * w + u];
-      if (v - r - 1 >= 0)
-        count -= near_edge_scratch_[(v - r - 1) * w + u];
-      if (count > 0)
-        out[v * w + u] = 0.0f;
+      const float* src = in(i);
+      const float* before = prefix_.data() + (i - 1) * row;
+      float* dst = prefix_.data() + i * row;
+      for (int u = 0; u < w; ++u)
+        dst[u] = extremum(before[u], src[u]);
+    }
+    std::copy(in(end - 1), in(end - 1) + row, suffix_.begin() + (end - 1) * row);
+    for (int i = end - 2; i >= start; --i)
+    {
+      const float* src = in(i);
+      const float* after = suffix_.data() + (i + 1) * row;
+      float* dst = suffix_.data() + i * row;
+      for (int u = 0; u < w; ++u)
+        dst[u] = extremum(after[u], src[u]);
     }
   }
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u)
+      image[v * row + u] = extremum(suffix_[v * row + u], prefix_[(v + k - 1) * row + u]);
+}
+
+template <typename Extremum>
+void TsdfMap::slidingExtremum(float* line, int n, int stride, int r, float neutral,
+                              Extremum extremum)
+{
+  // van Herk / Gil-Werman: over the line padded by r neutral values on both sides, cut into
+  // blocks of the window's length k, a window [i, i + k - 1] is the suffix of one block and
+  // the prefix of the next: two running extrema, O(1) a pixel whatever r.
+  const int k = 2 * r + 1;
+  const int padded = n + 2 * r;
+  line_.assign(padded, neutral);
+  for (int i = 0; i < n; ++i)
+    line_[i + r] = line[i * stride];
+  prefix_.resize(padded);
+  suffix_.resize(padded);
+  for (int start = 0; start < padded; start += k)
+  {
+    const int end = std::min(start + k, padded);
+    prefix_[start] = line_[start];
+    for (int i = start + 1; i < end; ++i)
+      prefix_[i] = extremum(prefix_[i - 1], line_[i]);
+    suffix_[end - 1] = line_[end - 1];
+    for (int i = end - 2; i >= start; --i)
+      suffix_[i] = extremum(suffix_[i + 1], line_[i]);
+  }
+  for (int i = 0; i < n; ++i)
+    line[i * stride] = extremum(suffix_[i], prefix_[i + k - 1]);
 }
 
 void TsdfMap::updateBlock(std::size_t i_block, const DepthImage& depth,

@@ -203,8 +203,7 @@ TEST(TsdfMapTest, DepthEdgesAreNotIntegrated)
   TsdfMap filtered(TsdfMap::Config{});
   const std::size_t n = d.depth_m.size();
   // Then the columns within depth_edge_radius_px of the step are dropped, and only they
-  // (the two columns of the step and r more on each side)
-  const std::size_t band = 2 + 2 * TsdfMap::Config().depth_edge_radius_px;
+  const std::size_t band = 2 * TsdfMap::Config().depth_edge_radius_px;
   EXPECT_EQ(unfiltered.integrate(d, Eigen::Isometry3d::Identity()).pixels_with_depth, n);
   EXPECT_EQ(filtered.integrate(d, Eigen::Isometry3d::Identity()).pixels_with_depth,
             n - band * static_cast<std::size_t>(d.height_px));

@@ -4,8 +4,8 @@
 // projective distance to the surface (Curless and Levoy 1996).
 //
 // Integration of one depth frame, in two passes:
-//   0. pixels within depth_edge_radius_px of a depth edge (a step between neighbours above
-//      max_depth_step_ratio of the depth) are dropped;
+//   0. pixels with a depth within depth_edge_radius_px that differs from theirs by more than
+//      max_depth_step_ratio are dropped (at depth edges);
 //   1. allocation: every allocation_stride_px-th pixel's ray segment [d - truncation,
 //      d + truncation] marks the blocks it crosses;
 //   2. projective update: each voxel of a marked block is projected into the image; where the
@@ -76,10 +76,10 @@ public:
     double full_weight_depth_m = 4.0;
     // Cap of a voxel's weight: the mean keeps following a changing scene.
     float max_weight = 64.0f;
-    // A pixel within depth_edge_radius_px (square window) of a depth edge, a step between
-    // 4-neighbours above max_depth_step_ratio of the depth, is not integrated (ratio 0: all
-    // are): stereo depth is least reliable there, where the foreground's outline fattens over
-    // the background and the matcher's smoothing leaves mixed depths a few pixels wide.
+    // A pixel with a depth within depth_edge_radius_px (square window) that differs from its
+    // own by more than max_depth_step_ratio of it is not integrated (ratio 0: all are): stereo
+    // depth is least reliable at depth edges, where the foreground's outline fattens over the
+    // background and the matcher's smoothing leaves a ramp of mixed depths a few pixels wide.
     double max_depth_step_ratio = 0.05;
     int depth_edge_radius_px = 4;
     // Allocation looks at every n-th pixel in both directions: a 40 cm block seen from 6 m
@@ -152,6 +152,13 @@ public:
 private:
   // The depth integrate() uses: out-of-range pixels and those near depth edges set to 0.
   void filterDepth(const DepthImage& depth, DepthImage* filtered);
+  // Replaces each of the n values of `line` (`stride` apart) by the extremum of those within r.
+  template <typename Extremum>
+  void slidingExtremum(float* line, int n, int stride, int r, float neutral, Extremum extremum);
+  // The same down each column of a w x h row-major image.
+  template <typename Extremum>
+  void slidingExtremumOfColumns(float* image, int w, int h, int r, float neutral,
+                                Extremum extremum);
   // Index in blocks_ of the block, allocated when new.
   std::size_t allocate(const GridIndex& block_index, std::uint64_t key, bool* allocated);
   void updateBlock(std::size_t i_block, const DepthImage& depth, const Eigen::Matrix3f& R_C_M,
@@ -164,7 +171,8 @@ private:
   std::vector<std::size_t> changed_;
   std::vector<std::size_t> touched_;  // scratch of integrate()
   DepthImage filtered_;               // scratch of integrate(): depth without its edges
-  std::vector<std::uint8_t> edge_scratch_, near_edge_scratch_;  // scratch of filterDepth()
+  // Scratch of filterDepth(): nearest and farthest depth around each pixel, one padded line.
+  std::vector<float> near_m_, far_m_, line_, prefix_, suffix_;
   std::uint32_t frame_ = 0;
 };
 
