@@ -253,8 +253,8 @@ int main(int argc, char** argv)
   const std::size_t voxels = map.blockCount() * TsdfMap::kBlockVoxels;
   std::printf(
       "\nmemory (ours): %zu blocks, %zu voxels, %.2f bytes per allocated voxel, %.1f MB in "
-      "total\n",
+      "total, plus %.1f MB of per-frame buffers\n",
       map.blockCount(), voxels, static_cast<double>(map.memoryBytes()) / voxels,
-      map.memoryBytes() / 1e6);
+      map.memoryBytes() / 1e6, map.scratchBytes() / 1e6);
   return 0;
 }

@@ -130,6 +130,12 @@ std::size_t TsdfMap::memoryBytes() const
          touched_.capacity() * sizeof(std::size_t);
 }
 
+std::size_t TsdfMap::scratchBytes() const
+{
+  return sizeof(float) * (filtered_.depth_m.capacity() + near_m_.capacity() + far_m_.capacity() +
+                          line_.capacity() + prefix_.capacity() + suffix_.capacity());
+}
+
 TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth,
                                              const Eigen::Isometry3d& T_M_C)
 {

@@ -160,6 +160,7 @@ private:
     add("frames_dropped", static_cast<double>(dropped_));
     add("integrate_ms_mean", integrate_ms);
     add("mesh_update_ms_mean", mesh_ms);
+    add("voxels_updated", static_cast<double>(voxels_updated_));
     add("blocks", static_cast<double>(map_.blockCount()));
     add("memory_bytes", static_cast<double>(map_.memoryBytes()));
     add("triangles", static_cast<double>(mesher_.triangleCount()));

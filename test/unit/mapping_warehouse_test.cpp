@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 namespace surface_teleop
 {
 namespace mapping
@@ -14,10 +16,10 @@ namespace
 {
 TEST(MappingWarehouseTest, MeshOfAnOrbitArcIsOnTheSceneAndCoversThePillar)
 {
-  // Given 16 depth frames over 30 deg of the orbit, integrated at 5 cm
+  // Given 24 depth frames over 60 deg of the orbit, integrated at 5 cm
   OrbitSpec orbit;
-  orbit.arc_deg = 30.0;
-  orbit.frames = 16;
+  orbit.arc_deg = 60.0;
+  orbit.frames = 24;
   std::shared_ptr<const sim::Scene> scene;
   const std::vector<MappingFrame> frames = orbitFrames(SURFACE_TELEOP_SOURCE_DIR, orbit, &scene);
   TsdfMap::Config config;
@@ -30,13 +32,16 @@ TEST(MappingWarehouseTest, MeshOfAnOrbitArcIsOnTheSceneAndCoversThePillar)
 
   // Then the vertices are on the true surfaces and the pillar seen is in the mesh
   const MeshAccuracy a = evaluateMesh(mesher, *scene, frames, "pillar", orbit.max_depth_m);
-  RecordProperty("rms_mm", static_cast<int>(1000 * a.rms_m));
-  RecordProperty("coverage_permille", static_cast<int>(1000 * a.coverage));
+  std::printf(
+      "vertex RMS %.2f cm, %.1f %% within 5 cm, pillar coverage %.1f %% of %zu samples, "
+      "%.2f bytes a voxel\n",
+      100 * a.rms_m, 100 * a.within_5cm, 100 * a.coverage, a.seen_samples,
+      static_cast<double>(map.memoryBytes()) / (map.blockCount() * TsdfMap::kBlockVoxels));
   ASSERT_GT(a.vertices, 20000u);
   ASSERT_GT(a.seen_samples, 10000u);
-  EXPECT_LT(a.rms_m, 0.03);
-  EXPECT_GT(a.within_5cm, 0.9);
-  EXPECT_GT(a.coverage, 0.85);
+  EXPECT_LT(a.rms_m, 0.025);
+  EXPECT_GT(a.within_5cm, 0.95);
+  EXPECT_GT(a.coverage, 0.9);
   // And the memory is what the blocks hold: 8 bytes a voxel plus little overhead
   const double per_voxel =
       static_cast<double>(map.memoryBytes()) / (map.blockCount() * TsdfMap::kBlockVoxels);

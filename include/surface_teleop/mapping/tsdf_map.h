@@ -148,6 +148,9 @@ public:
   }
   // Bytes held by the map: the blocks and the hash table's nodes and buckets.
   std::size_t memoryBytes() const;
+  // Bytes of the per-frame buffers (the filtered depth and the edge filter's), which do not
+  // grow with the map.
+  std::size_t scratchBytes() const;
 
 private:
   // The depth integrate() uses: out-of-range pixels and those near depth edges set to 0.
