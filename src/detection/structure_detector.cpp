@@ -217,6 +217,27 @@ std::vector<pcl::PointIndices> clustersOf(const Cloud::Ptr& cloud, double tolera
   return clusters;
 }
 
+// The extent of values per horizontal slice (a slice of 10 values or more, trimmed by 2 % at
+// each end: a stray point off the edge does not widen it), the median over the slices; false
+// with fewer than two such slices.
+bool sliceExtent(const std::map<long, std::vector<double>>& slices, double* lo, double* hi)
+{
+  std::vector<double> los, his;
+  for (const auto& [slice, values] : slices)
+  {
+    if (values.size() >= 10)
+    {
+      los.push_back(quantile(values, 0.02));
+      his.push_back(quantile(values, 0.98));
+    }
+  }
+  if (los.size() < 2)
+    return false;
+  *lo = median(los);
+  *hi = median(his);
+  return true;
+}
+
 // The cluster's silhouette seen from the sensor: the tangents of the bearings of its two edges
 // relative to `view` (horizontal, unit, from the sensor), per horizontal slice trimmed by 2 %, the
 // median over the slices. Stereo places the image-space edges to a pixel, while the depth
@@ -234,21 +255,13 @@ bool silhouette(const Cloud& cluster, const Eigen::Vector2d& sensor, const Eigen
     if (along > 0.1)
       slices[std::lround(std::floor(p.z / slice_height_m))].push_back(d.dot(side) / along);
   }
-  std::vector<double> los, his;
-  for (const auto& [slice, values] : slices)
-  {
-    if (values.size() >= 10)
-    {
-      los.push_back(quantile(values, 0.02));
-      his.push_back(quantile(values, 0.98));
-    }
-  }
-  if (los.size() < 2)
+  double lo, hi;
+  if (!sliceExtent(slices, &lo, &hi))
     return false;
   // The matcher's windows straddle a depth edge and give the background next to it the
   // foreground's disparity (foreground fattening): each edge is moved back by that angle.
-  *lo_t = std::tan(std::atan(median(los)) + fattening_rad);
-  *hi_t = std::tan(std::atan(median(his)) - fattening_rad);
+  *lo_t = std::tan(std::atan(lo) + fattening_rad);
+  *hi_t = std::tan(std::atan(hi) - fattening_rad);
   return *hi_t > *lo_t;
 }
 
@@ -405,21 +418,7 @@ std::optional<PillarFit> fitSquare(const Cloud::Ptr& cluster, const Eigen::Vecto
     for (int i : face)
       slices[std::lround(std::floor((*cluster)[i].z / c.slice_height_m))].push_back(
           point2(i).dot(axis));
-    std::vector<double> los, his;
-    for (const auto& [slice, values] : slices)
-    {
-      // 2 % trimmed: a stray point off the edge does not widen the slice.
-      if (values.size() >= 10)
-      {
-        los.push_back(quantile(values, 0.02));
-        his.push_back(quantile(values, 0.98));
-      }
-    }
-    if (los.size() < 2)
-      return false;
-    *lo = median(los);
-    *hi = median(his);
-    return *hi > *lo;
+    return sliceExtent(slices, lo, hi) && *hi > *lo;
   };
   auto planeOffset = [&](const std::vector<int>& face, const Eigen::Vector2d& n)
   {
