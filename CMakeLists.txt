@@ -15,7 +15,8 @@ find_package(Eigen3 REQUIRED)
 
 add_message_files(FILES TeleopCommand.msg ControllerStatus.msg VoStatus.msg EstimatorStatus.msg)
 add_service_files(FILES SetSurface.srv SDKControlAuthority.srv DroneTaskControl.srv
-                  DroneArmControl.srv)
+                  DroneArmControl.srv
+                  AuthenticatedAction.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(

@@ -10,8 +10,9 @@ surface_teleop_ros_library(surface_teleop_image_ros SOURCES src/ros/image_conver
                            LIBS opencv_core)
 target_include_directories(surface_teleop_image_ros PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+# The controller verifies the command link (its glue is in cmake/teleop.cmake).
 surface_teleop_node(surface_controller SOURCES src/nodes/surface_controller_node.cpp
-                    LIBS surface_teleop_ros surface_teleop_control)
+                    LIBS surface_teleop_command_link_ros surface_teleop_ros surface_teleop_control)
 
 surface_teleop_rostest(surface_controller_node_test
                        SOURCES test/ros/surface_controller_node_test.cpp

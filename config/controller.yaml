@@ -42,6 +42,10 @@ guard:                       # operator link: never trusted
   reject_speed_mps: 5.0
   reject_yaw_rate_radps: 5.0
   max_delay_s: 0.3           # later than the link's usual delay by this: stale (0: off)
+  max_future_s: 0.1          # earlier than the link's usual delay by this: from the future
+  clock_step_commands: 10    # a sender's clock step is followed after this many agreeing ...
+  clock_step_spread_s: 0.05  # ... refused commands whose delays agree within this ...
+  clock_step_min_span_s: 0.15  # ... and whose arrivals span this (a backlog arrives at once)
 
 disturbance:                 # disturbance observer (extension: wind, drag, imbalance)
   enabled: true

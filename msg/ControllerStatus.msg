@@ -33,7 +33,16 @@ float64 pitch_cmd            # command sent: pitch (rad, FLU)
 float64 thrust_cmd_percent   # command sent: thrust (0-100 %)
 float64 yaw_rate_cmd         # command sent: yaw rate (rad/s)
 bool setpoint_sent           # false while the autopilot flies a task (take-off, landing)
-uint32 commands_rejected     # operator commands refused since start (NaN, out of range, stale)
+uint32 commands_rejected     # operator commands refused since start, for any reason below or
+                             # NaN, out of range, out of order
+bool link_authenticated      # auth/enabled: only authenticated commands and actions are taken
+uint32 commands_refused_unknown_key  # by reason (doc/command_link.md)
+uint32 commands_refused_bad_tag      # forged or tampered, or not authenticated at all
+uint32 commands_refused_replay       # counter not above the last one: replayed or reordered
+uint32 commands_refused_stale        # later than the link's usual delay by guard/max_delay_s
+uint32 commands_refused_future       # earlier than it by guard/max_future_s
+uint32 actions_accepted              # authenticated mission actions carried out
+uint32 actions_refused               # mission actions refused by the authentication
 bool teleop_link_ok          # a valid operator command arrived within the timeout
 bool odometry_ok             # /state/odometry arrived within odometry_timeout_s
 uint8 localization_health    # state estimator's health (EstimatorStatus HEALTH_*: 0 OK, 1 DEGRADED,

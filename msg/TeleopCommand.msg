@@ -15,3 +15,10 @@ float64 yaw_rate       # rad/s, positive counter-clockwise seen from above
 uint8 orientation_mode
 uint8 stick_mapping
 bool enable            # dead-man: false asks the MAV to hold on the surface
+
+# Authentication (doc/command_link.md): HMAC-SHA256 under the pre-shared key `key_id` over
+# the fields above and `counter`, which increases with every command of that key (it survives
+# a restart of the sender). key_id 0 and an empty tag: not authenticated (auth off).
+uint32 key_id
+uint64 counter
+uint8[] tag

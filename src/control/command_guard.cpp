@@ -1,7 +1,7 @@
 #include "surface_teleop/control/command_guard.h"
 
+#include <algorithm>
 #include <cmath>
-#include <sstream>
 
 namespace surface_teleop
 {
@@ -26,6 +26,14 @@ std::string validate(const CommandGuardConfig& c)
     out << "reject_yaw_rate_radps must be positive (got " << c.reject_yaw_rate_radps << ")";
   else if (!(c.max_delay_s >= 0.0) || !std::isfinite(c.max_delay_s))
     out << "max_delay_s must be >= 0 (got " << c.max_delay_s << ")";
+  else if (!(c.max_future_s > 0.0) || !std::isfinite(c.max_future_s))
+    out << "max_future_s must be positive (got " << c.max_future_s << ")";
+  else if (c.clock_step_commands < 2 || c.clock_step_commands > 100)
+    out << "clock_step_commands must be in [2, 100] (got " << c.clock_step_commands << ")";
+  else if (!(c.clock_step_spread_s > 0.0) || !(c.clock_step_spread_s < c.max_delay_s))
+    out << "clock_step_spread_s must be in (0, max_delay_s) (got " << c.clock_step_spread_s << ")";
+  else if (!(c.clock_step_min_span_s >= 0.0) || !(c.clock_step_min_span_s <= 1.0))
+    out << "clock_step_min_span_s must be in [0, 1] s (got " << c.clock_step_min_span_s << ")";
   return out.str();
 }
 
@@ -53,20 +61,7 @@ bool CommandGuard::accept(const OperatorCommand& c, double now_s, std::string* r
            last_.sequence - c.sequence < kRestartGap)
     why << "out-of-order sequence " << c.sequence << " (last " << last_.sequence << ")";
   if (why.tellp() == 0 && config_.max_delay_s > 0.0 && c.stamp_s > 0.0 && std::isfinite(c.stamp_s))
-  {
-    const double delay = now_s - c.stamp_s;
-    if (!has_delay_baseline_ || c.sequence == 0)
-      delay_baseline_s_ = delay;  // first command, or a restarted sender (its own clock)
-    else
-      delay_baseline_s_ =
-          std::min(delay, delay_baseline_s_ +
-                              kDelayBaselineCreep * std::max(0.0, now_s - delay_baseline_time_s_));
-    has_delay_baseline_ = true;
-    delay_baseline_time_s_ = now_s;
-    if (delay - delay_baseline_s_ > config_.max_delay_s)
-      why << "stale command, " << delay - delay_baseline_s_
-          << " s later than the link's usual delay";
-  }
+    checkDelay(c.stamp_s, now_s, &why);
   if (why.tellp() != 0)
   {
     ++rejected_;
@@ -78,6 +73,79 @@ bool CommandGuard::accept(const OperatorCommand& c, double now_s, std::string* r
   has_last_ = true;
   last_time_s_ = now_s;
   return true;
+}
+
+bool CommandGuard::checkDelay(double stamp_s, double now_s, std::ostringstream* why)
+{
+  const double delay = now_s - stamp_s;
+  if (!has_delay_baseline_)
+  {
+    has_delay_baseline_ = true;
+    delay_baseline_s_ = delay;
+    delay_baseline_time_s_ = now_s;
+  }
+  // The baseline may rise by the creep since its last update: drift, not an outage.
+  const double allowed_rise = kDelayBaselineCreep * std::max(0.0, now_s - delay_baseline_time_s_);
+  const double excess = delay - (delay_baseline_s_ + allowed_rise);
+  if (excess > config_.max_delay_s || excess < -config_.max_future_s)
+  {
+    outliers_.push_back({delay, now_s});
+    while (static_cast<int>(outliers_.size()) > config_.clock_step_commands)
+      outliers_.pop_front();
+    double lo = outliers_.front().delay_s, hi = lo;
+    for (const Outlier& o : outliers_)
+    {
+      lo = std::min(lo, o.delay_s);
+      hi = std::max(hi, o.delay_s);
+    }
+    const bool clock_step =
+        static_cast<int>(outliers_.size()) == config_.clock_step_commands &&
+        hi - lo <= config_.clock_step_spread_s &&
+        outliers_.back().arrival_s - outliers_.front().arrival_s >= config_.clock_step_min_span_s;
+    if (!clock_step)
+    {
+      if (excess > 0.0)
+      {
+        ++stale_;
+        *why << "stale command, " << excess << " s later than the link's usual delay";
+      }
+      else
+      {
+        ++future_;
+        *why << "command from the future, stamped " << -excess
+             << " s ahead of the link's usual delay";
+      }
+      return false;
+    }
+    // The sender's clock stepped: the baseline follows, from the smallest of the agreeing
+    // delays (the one least delayed by the network).
+    delay_baseline_s_ = lo;
+    delay_baseline_time_s_ = now_s;
+  }
+  outliers_.clear();
+  delay_baseline_s_ = std::min(delay, delay_baseline_s_ + allowed_rise);
+  delay_baseline_time_s_ = now_s;
+  return true;
+}
+
+bool CommandGuard::stampPlausible(double stamp_s, double now_s, double max_late_s,
+                                  std::string* reason) const
+{
+  if (!has_delay_baseline_ || config_.max_delay_s <= 0.0)
+    return true;
+  const double excess = (now_s - stamp_s) - delay_baseline_s_;
+  std::ostringstream why;
+  if (!std::isfinite(stamp_s))
+    why << "non-finite stamp";
+  else if (excess > max_late_s)
+    why << "stale, " << excess << " s later than the link's usual delay";
+  else if (excess < -config_.max_future_s)
+    why << "from the future, stamped " << -excess << " s ahead of the link's usual delay";
+  if (why.tellp() == 0)
+    return true;
+  if (reason)
+    *reason = why.str();
+  return false;
 }
 
 bool CommandGuard::linkOk(double now_s) const

@@ -3,6 +3,7 @@
 #include "surface_teleop/control/surface_controller.h"
 #include "surface_teleop/ros/controller_conversions.h"
 #include "surface_teleop/ros/param_reader.h"
+#include "surface_teleop/ros/teleop_command_link.h"
 
 #include <ros/ros.h>
 #include <std_msgs/UInt8.h>
@@ -52,11 +53,21 @@ public:
         nh_.subscribe(estimator_status_topic_, 10, &SurfaceControllerNode::onEstimatorStatus, this);
     authority_client_ = nh_.serviceClient<SDKControlAuthority>("/dji_sdk/sdk_control_authority");
     task_client_ = nh_.serviceClient<DroneTaskControl>("/dji_sdk/drone_task_control");
-    services_ = {pnh_.advertiseService("set_surface", &SurfaceControllerNode::onSetSurface, this),
-                 pnh_.advertiseService("takeoff", &SurfaceControllerNode::onTakeoff, this),
-                 pnh_.advertiseService("engage", &SurfaceControllerNode::onEngage, this),
-                 pnh_.advertiseService("hold", &SurfaceControllerNode::onHold, this),
-                 pnh_.advertiseService("land", &SurfaceControllerNode::onLand, this)};
+    // With authentication, the plain services are not offered at all: a `rosservice call` from
+    // any host could otherwise land or redirect the MAV.
+    if (verifier_)
+      services_ = {pnh_.advertiseService("authenticated_action",
+                                         &SurfaceControllerNode::onAuthenticatedAction, this)};
+    else
+      services_ = {pnh_.advertiseService("set_surface", &SurfaceControllerNode::onSetSurface, this),
+                   pnh_.advertiseService("takeoff", &SurfaceControllerNode::onTakeoff, this),
+                   pnh_.advertiseService("engage", &SurfaceControllerNode::onEngage, this),
+                   pnh_.advertiseService("hold", &SurfaceControllerNode::onHold, this),
+                   pnh_.advertiseService("land", &SurfaceControllerNode::onLand, this)};
+    if (verifier_)
+      ROS_INFO("surface_controller: command link authenticated (%s)", link_.key_file.c_str());
+    else
+      ROS_WARN("surface_controller: auth/enabled is false: anyone on the network can command");
     watchdog_ = nh_.createTimer(ros::Duration(odometry_timeout_s_ / 2.0),
                                 &SurfaceControllerNode::onWatchdog, this);
   }
@@ -73,6 +84,17 @@ private:
     params.read("service_timeout_s", &service_timeout_s_);
     params.read("estimator_status_topic", &estimator_status_topic_);
     params.read("estimator_status_timeout_s", &estimator_status_timeout_s_);
+    link_ = ros_glue::readCommandLinkParams(params, false);
+    if (link_.enabled)
+    {
+      const teleop::KeyRing keys = ros_glue::loadKeyRing(params, link_);
+      verifier_ = std::make_unique<teleop::Verifier>(keys);
+      action_verifier_ = std::make_unique<teleop::Verifier>(keys);
+    }
+    params.read("auth/action_max_delay_s", &action_max_delay_s_);
+    if (!(action_max_delay_s_ > 0.0) || action_max_delay_s_ > 60.0)
+      throw ros_glue::ParameterError("parameter " + pnh_.resolveName("auth/action_max_delay_s") +
+                                     " must be in (0, 60] s");
     if (!(estimator_status_timeout_s_ > 0.0) || estimator_status_timeout_s_ > 10.0)
       throw ros_glue::ParameterError("parameter " + pnh_.resolveName("estimator_status_timeout_s") +
                                      " must be in (0, 10] s");
@@ -109,7 +131,8 @@ private:
     const ros::Time now = ros::Time::now();
     if (output_.send_setpoint)
       setpoint_pub_.publish(ros_glue::toSetpoint(output_, now));
-    status_pub_.publish(ros_glue::toStatus(output_, *controller_, true, now, frame_id_));
+    status_pub_.publish(
+        withLinkCounts(ros_glue::toStatus(output_, *controller_, true, now, frame_id_)));
     if ((now - last_markers_).toSec() >= 1.0 / marker_rate_hz_)
     {
       marker_pub_.publish(
@@ -118,14 +141,146 @@ private:
     }
   }
 
-  void onCommand(const TeleopCommand& msg)
+  void onCommand(const ros::MessageEvent<const TeleopCommand>& event)
   {
+    const TeleopCommand& msg = *event.getConstMessage();
     std::lock_guard<std::mutex> lock(mutex_);
     std::string reason;
+    if (verifier_)
+    {
+      const teleop::Refusal refusal = verify(msg);
+      if (refusal != teleop::Refusal::kNone)
+      {
+        ++auth_refused_commands_;
+        ROS_WARN_THROTTLE(1.0, "surface_controller: command from %s refused: %s (%u refused)",
+                          event.getPublisherName().c_str(), teleop::toString(refusal),
+                          controller_->rejectedCommands() + auth_refused_commands_);
+        return;
+      }
+    }
     if (!controller_->onOperatorCommand(ros_glue::fromMessage(msg), ros::Time::now().toSec(),
                                         &reason))
-      ROS_WARN_THROTTLE(1.0, "surface_controller: operator command refused: %s (%u refused)",
-                        reason.c_str(), controller_->rejectedCommands());
+      ROS_WARN_THROTTLE(1.0,
+                        "surface_controller: operator command from %s refused: %s (%u refused)",
+                        event.getPublisherName().c_str(), reason.c_str(),
+                        controller_->rejectedCommands() + auth_refused_commands_);
+  }
+
+  teleop::Refusal verify(const TeleopCommand& msg)
+  {
+    teleop::Signature signature;
+    if (!ros_glue::signatureOf(msg, &signature))
+    {
+      ++untagged_commands_;
+      return teleop::Refusal::kBadTag;
+    }
+    return verifier_->verify(teleop::Channel::kCommand, teleop::encode(ros_glue::contentOf(msg)),
+                             signature);
+  }
+
+  ControllerStatus withLinkCounts(ControllerStatus status) const
+  {
+    status.link_authenticated = static_cast<bool>(verifier_);
+    status.commands_rejected += auth_refused_commands_;
+    if (verifier_)
+    {
+      status.commands_refused_unknown_key = verifier_->refusedCount(teleop::Refusal::kUnknownKey);
+      status.commands_refused_bad_tag =
+          verifier_->refusedCount(teleop::Refusal::kBadTag) + untagged_commands_;
+      status.commands_refused_replay = verifier_->refusedCount(teleop::Refusal::kReplay);
+    }
+    status.commands_refused_stale = controller_->commandGuard().staleCount();
+    status.commands_refused_future = controller_->commandGuard().futureCount();
+    status.actions_accepted = actions_accepted_;
+    status.actions_refused = actions_refused_;
+    return status;
+  }
+
+  // Authentication first (tag, key, counter), then the stamp against the command link's
+  // usual delay, then the action itself, exactly as the plain service would carry it out.
+  bool onAuthenticatedAction(
+      ros::ServiceEvent<AuthenticatedAction::Request, AuthenticatedAction::Response>& event)
+  {
+    const AuthenticatedAction::Request& req = event.getRequest();
+    AuthenticatedAction::Response& res = event.getResponse();
+    const std::string action = ros_glue::actionServiceName(req.action);
+    std::string refusal;
+    SetSurface::Request surface;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      teleop::Signature signature;
+      const teleop::Refusal auth =
+          ros_glue::signatureOf(req, &signature)
+              ? action_verifier_->verify(teleop::Channel::kAction,
+                                         teleop::encode(ros_glue::contentOf(req)), signature)
+              : teleop::Refusal::kBadTag;
+      if (auth != teleop::Refusal::kNone)
+        refusal = teleop::toString(auth);
+      else if (action.empty())
+        refusal = "unknown action " + std::to_string(req.action);
+      else if (!controller_->commandGuard().stampPlausible(
+                   req.stamp.toSec(), ros::Time::now().toSec(), action_max_delay_s_, &refusal))
+        refusal = "stamp " + refusal;
+      else if (req.action == AuthenticatedAction::Request::SET_SURFACE &&
+               !deserialize(req.surface, &surface))
+        refusal = "malformed surface";
+      if (!refusal.empty())
+      {
+        ++actions_refused_;
+        res.success = false;
+        res.message = action + " refused: " + refusal;
+        ROS_WARN("surface_controller: %s from %s refused: %s",
+                 action.empty() ? "action" : action.c_str(), event.getCallerName().c_str(),
+                 refusal.c_str());
+        return true;
+      }
+      ++actions_accepted_;
+    }
+    ROS_INFO("surface_controller: %s requested by %s", action.c_str(),
+             event.getCallerName().c_str());
+    std_srvs::Trigger::Request trigger;
+    std_srvs::Trigger::Response answer;
+    switch (req.action)
+    {
+      case AuthenticatedAction::Request::TAKEOFF:
+        onTakeoff(trigger, answer);
+        break;
+      case AuthenticatedAction::Request::ENGAGE:
+        onEngage(trigger, answer);
+        break;
+      case AuthenticatedAction::Request::HOLD:
+        onHold(trigger, answer);
+        break;
+      case AuthenticatedAction::Request::LAND:
+        onLand(trigger, answer);
+        break;
+      case AuthenticatedAction::Request::SET_SURFACE:
+      {
+        SetSurface::Response surface_answer;
+        onSetSurface(surface, surface_answer);
+        answer.success = surface_answer.success;
+        answer.message = surface_answer.message;
+        break;
+      }
+    }
+    res.success = answer.success;
+    res.message = answer.message;
+    return true;
+  }
+
+  static bool deserialize(const std::vector<std::uint8_t>& bytes, SetSurface::Request* surface)
+  {
+    try
+    {
+      std::vector<std::uint8_t> copy(bytes);
+      ros::serialization::IStream stream(copy.data(), static_cast<std::uint32_t>(copy.size()));
+      ros::serialization::deserialize(stream, *surface);
+      return stream.getLength() == 0;
+    }
+    catch (const ros::serialization::StreamOverrunException&)
+    {
+      return false;
+    }
   }
 
   void onFlightStatus(const std_msgs::UInt8& msg)
@@ -194,7 +349,8 @@ private:
     control::ControlOutput stale = output_;
     stale.send_setpoint = false;
     stale.state = controller_->state();
-    status_pub_.publish(ros_glue::toStatus(stale, *controller_, false, now, frame_id_));
+    status_pub_.publish(
+        withLinkCounts(ros_glue::toStatus(stale, *controller_, false, now, frame_id_)));
   }
 
   bool callAuthority(std::string* reason)
@@ -313,6 +469,14 @@ private:
   bool has_estimator_status_ = false;
   ros::Time last_estimator_status_;
   bool landing_call_pending_ = false;
+  ros_glue::CommandLinkParams link_;
+  // Commands and actions: one verifier each (the same keys), so that each counts its own.
+  std::unique_ptr<teleop::Verifier> verifier_;  // null: auth/enabled false
+  std::unique_ptr<teleop::Verifier> action_verifier_;
+  double action_max_delay_s_ = 2.0;
+  std::uint32_t auth_refused_commands_ = 0;
+  std::uint32_t untagged_commands_ = 0;  // no 32-byte tag at all: counted as a bad tag
+  std::uint32_t actions_accepted_ = 0, actions_refused_ = 0;
 
   std::unique_ptr<control::SurfaceController> controller_;
   control::ControlOutput output_;

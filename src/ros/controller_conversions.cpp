@@ -107,6 +107,10 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("guard/reject_speed_mps", &c.guard.reject_speed_mps);
   p.read("guard/reject_yaw_rate_radps", &c.guard.reject_yaw_rate_radps);
   p.read("guard/max_delay_s", &c.guard.max_delay_s);
+  p.read("guard/max_future_s", &c.guard.max_future_s);
+  p.read("guard/clock_step_commands", &c.guard.clock_step_commands);
+  p.read("guard/clock_step_spread_s", &c.guard.clock_step_spread_s);
+  p.read("guard/clock_step_min_span_s", &c.guard.clock_step_min_span_s);
   p.read("mission/approach_speed_mps", &c.mission.approach_speed_mps);
   p.read("mission/approach_deceleration_mps2", &c.mission.approach_deceleration_mps2);
   p.read("mission/approach_lookahead_s", &c.mission.approach_lookahead_s);

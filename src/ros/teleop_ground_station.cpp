@@ -126,16 +126,17 @@ GroundStationJoystick::GroundStationJoystick(ros::NodeHandle nh, ros::NodeHandle
   : config_(readGroundStationConfig(private_nh)),
     source_(makeSource(config_)),
     mapper_(config_.mapper),
-    supervisor_(config_.supervision)
+    supervisor_(config_.supervision),
+    signer_(MessageSigner::fromParameters(private_nh))
 {
   command_pub_ = nh.advertise<TeleopCommand>("teleop/command", 10);
   status_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("teleop/link_status", 1, true);
   ROS_INFO(
       "ground_station_joystick: input %s, %.0f Hz, stick mapping %s, v_max %.2f m/s, "
-      "omega_max %.2f rad/s",
+      "omega_max %.2f rad/s, commands %s",
       toString(config_.input), config_.rate_hz,
       teleop::toString(config_.joystick.initial.stick_mapping), config_.mapper.v_max_mps,
-      config_.mapper.omega_max_radps);
+      config_.mapper.omega_max_radps, signer_ ? "authenticated" : "NOT authenticated");
   reader_ = std::thread(&GroundStationJoystick::readDevice, this);
   timer_ = nh.createWallTimer(ros::WallDuration(1.0 / config_.rate_hz),
                               &GroundStationJoystick::publish, this);
@@ -178,7 +179,12 @@ void GroundStationJoystick::publish(const ros::WallTimerEvent&)
   const teleop::TeleopCommandData& command = result.first;
   const teleop::LinkHealth& health = result.second;
 
-  command_pub_.publish(toMessage(command, sequence_++, ros::Time::now()));
+  TeleopCommand message = toMessage(command, sequence_++, ros::Time::now());
+  std::string reason;
+  if (signer_ && !signer_->sign(&message, &reason))
+    ROS_ERROR_THROTTLE(1.0, "ground_station_joystick: command not sent: %s", reason.c_str());
+  else
+    command_pub_.publish(message);
   logLinkChange(health);
 
   const ros::WallTime now = ros::WallTime::now();

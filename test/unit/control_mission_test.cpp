@@ -3,9 +3,11 @@
 #include "surface_teleop/control/surface_controller.h"
 
 #include <gtest/gtest.h>
+
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 using namespace surface_teleop::control;
@@ -407,6 +409,82 @@ TEST(CommandGuard, BacklogAfterAnOutageIsRefusedWhateverTheClockOffset)
   c.sequence = ++seq;
   c.stamp_s = 10.06 + clock_offset - 0.02;
   EXPECT_TRUE(guard.accept(c, 10.06, &reason)) << reason;
+}
+
+// An honest 50 Hz operator whose clock is `offset_s` from ours, with 10-40 ms of network delay.
+struct HonestSender
+{
+  double offset_s = 500.0;
+  std::uint32_t sequence = 0;
+  std::mt19937 rng{7};
+  OperatorCommand next(double send_time_s, double* arrival_s)
+  {
+    OperatorCommand c;
+    c.enable = true;
+    c.v2_mps = 0.3;
+    c.sequence = ++sequence;
+    c.stamp_s = send_time_s + offset_s;
+    *arrival_s = send_time_s + std::uniform_real_distribution<double>(0.01, 0.04)(rng);
+    return c;
+  }
+};
+
+TEST(CommandGuard, OneFarFutureCommandIsRefusedAndDoesNotLockTheOperatorOut)
+{
+  CommandGuard guard;
+  HonestSender sender;
+  double arrival = 0.0;
+  for (int k = 0; k < 100; ++k)
+    ASSERT_TRUE(guard.accept(sender.next(0.02 * k, &arrival), arrival, nullptr));
+  // Given a command stamped one hour ahead (a forger, or one bad clock reading) ...
+  OperatorCommand future = sender.next(2.0, &arrival);
+  future.stamp_s += 3600.0;
+  std::string reason;
+  EXPECT_FALSE(guard.accept(future, arrival, &reason));
+  EXPECT_NE(reason.find("future"), std::string::npos) << reason;
+  EXPECT_EQ(guard.futureCount(), 1u);
+  // ... then every honest command of the next 15 s is still accepted (issue 11: 489 of 490
+  // were refused).
+  int refused = 0;
+  for (int k = 101; k < 851; ++k)
+    refused += !guard.accept(sender.next(0.02 * k, &arrival), arrival, &reason);
+  EXPECT_EQ(refused, 0) << reason;
+}
+
+// Time from the sender's clock step until its commands are accepted again.
+double recoveryAfterClockStep(double step_s)
+{
+  CommandGuard guard;
+  HonestSender sender;
+  double arrival = 0.0;
+  for (int k = 0; k < 250; ++k)
+    EXPECT_TRUE(guard.accept(sender.next(0.02 * k, &arrival), arrival, nullptr));
+  sender.offset_s += step_s;
+  const double step_time = 5.0;
+  double recovered = -1.0;
+  for (int k = 250; k < 750; ++k)
+  {
+    const double t = 0.02 * k;
+    std::string reason;
+    const bool accepted = guard.accept(sender.next(t, &arrival), arrival, &reason);
+    if (accepted && recovered < 0.0)
+      recovered = t - step_time;
+    if (recovered >= 0.0)
+    {
+      EXPECT_TRUE(accepted) << "refused again " << t - step_time << " s after the step: " << reason;
+    }
+  }
+  return recovered;
+}
+
+TEST(CommandGuard, ClockStepOfPlusOrMinusOneHourRecoversWithinOneSecond)
+{
+  for (double step : {3600.0, -3600.0, 30.0})
+  {
+    const double recovery = recoveryAfterClockStep(step);
+    EXPECT_GE(recovery, 0.0) << "never recovered from a step of " << step << " s";
+    EXPECT_LE(recovery, 1.0) << "step of " << step << " s";
+  }
 }
 
 TEST(ControllerConfig, InvalidConfigIsRefusedNamingTheField)

@@ -7,6 +7,8 @@
 #include "surface_teleop/control/yaw_controller.h"
 
 #include <cstdint>
+#include <deque>
+#include <sstream>
 #include <string>
 
 namespace surface_teleop
@@ -38,9 +40,20 @@ struct CommandGuardConfig
   double reject_speed_mps = 5.0;       // |v| above this is garbage, not a fast operator
   double reject_yaw_rate_radps = 5.0;  // likewise for the yaw rate
   // A command that arrives this much later than the link's usual delay is stale: after a
-  // network outage TCP delivers the whole backlog at once. The usual delay is the smallest
-  // (arrival - stamp) seen, so the two clocks need not be synchronised. 0 disables the check.
+  // network outage TCP delivers the whole backlog at once. The usual delay is a baseline of
+  // (arrival - stamp), so the two clocks need not be synchronised. 0 disables the checks.
   double max_delay_s = 0.3;
+  // A command stamped this much earlier than the baseline expects comes "from the future":
+  // refused, so that one far-future stamp cannot move the baseline and lock the operator out.
+  double max_future_s = 0.1;
+  // A clock step of the sender (NTP, a restarted ground station) moves every delay at once:
+  // after `clock_step_commands` consecutive refused commands whose delays agree within
+  // `clock_step_spread_s` and whose arrivals span at least `clock_step_min_span_s`, the
+  // baseline is moved to them. A backlog after an outage arrives in a burst with delays that
+  // differ by the sender's period: it never qualifies.
+  int clock_step_commands = 10;
+  double clock_step_spread_s = 0.05;
+  double clock_step_min_span_s = 0.15;
 };
 
 std::string validate(const CommandGuardConfig& config);
@@ -64,17 +77,43 @@ public:
   {
     return rejected_;
   }
+  std::uint32_t staleCount() const
+  {
+    return stale_;
+  }
+  std::uint32_t futureCount() const
+  {
+    return future_;
+  }
+
+  // The sender's stamp against the baseline, for messages of the same sender on another
+  // channel (mission actions): true when no baseline exists yet, or when `stamp_s` is neither
+  // later than `max_late_s` nor earlier than max_future_s. Does not move the baseline.
+  bool stampPlausible(double stamp_s, double now_s, double max_late_s, std::string* reason) const;
 
 private:
   CommandGuardConfig config_;
   OperatorCommand last_;
   bool has_last_ = false;
   double last_time_s_ = 0.0;
+  // Checks the stamp of a command that passed every other check; false and the reason when
+  // it is stale or from the future.
+  bool checkDelay(double stamp_s, double now_s, std::ostringstream* why);
+
   std::uint32_t rejected_ = 0;
-  // Baseline of (arrival - stamp); it may creep up slowly so that clock drift is followed.
+  std::uint32_t stale_ = 0;
+  std::uint32_t future_ = 0;
+  // Baseline of (arrival - stamp): it follows the smallest delay of accepted commands and may
+  // creep up slowly so that clock drift is followed; a clock step moves it (see Config).
   bool has_delay_baseline_ = false;
   double delay_baseline_s_ = 0.0;
   double delay_baseline_time_s_ = 0.0;
+  struct Outlier
+  {
+    double delay_s;
+    double arrival_s;
+  };
+  std::deque<Outlier> outliers_;  // the consecutive refused commands since the last accepted
 };
 
 }  // namespace control

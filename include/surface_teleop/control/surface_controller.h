@@ -176,6 +176,11 @@ public:
   {
     return guard_.rejectedCount();
   }
+  // The operator link's guard (its delay baseline also checks the stamps of mission actions).
+  const CommandGuard& commandGuard() const
+  {
+    return guard_;
+  }
   const ControllerConfig& config() const
   {
     return config_;

@@ -4,6 +4,7 @@
 // wall-clock timer publishes, so the rate holds when the simulation runs on /clock.
 #pragma once
 
+#include "surface_teleop/ros/teleop_command_link.h"
 #include "surface_teleop/ros/teleop_params.h"
 #include "surface_teleop/teleop/input_sources.h"
 #include "surface_teleop/teleop/link_health.h"
@@ -52,6 +53,7 @@ private:
 
   teleop::StickMapper mapper_;
   teleop::LinkSupervisor supervisor_;
+  std::unique_ptr<MessageSigner> signer_;  // null: auth/enabled false
   std::uint32_t sequence_ = 0;
   teleop::LinkState last_state_ = teleop::LinkState::kNoDevice;
   bool first_tick_ = true;
