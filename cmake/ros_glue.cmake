@@ -16,13 +16,14 @@ surface_teleop_node(surface_controller SOURCES src/nodes/surface_controller_node
 
 surface_teleop_rostest(surface_controller_node_test
                        SOURCES test/ros/surface_controller_node_test.cpp
-                       LIBS surface_teleop_ros surface_teleop_control
+                       LIBS surface_teleop_command_link_ros surface_teleop_ros surface_teleop_control
                        DEPENDS surface_controller)
 
 surface_teleop_node(flight_evaluator SOURCES src/nodes/flight_evaluator_node.cpp
                     LIBS surface_teleop_ros surface_teleop_control)
-catkin_install_python(PROGRAMS scripts/scripted_operator scripts/flight_report.py
+catkin_install_python(PROGRAMS scripts/scripted_operator scripts/flight_report.py scripts/command_key
                       DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/command_auth.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # Every program the project starts is installed by scripts/apt-packages.txt.
 surface_teleop_rostest_script(installed_programs)

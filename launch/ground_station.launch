@@ -18,6 +18,9 @@
   <arg name="config_dir" default="$(find surface_teleop)/config/teleop"/>
   <arg name="joystick_config" default="$(arg config_dir)/joystick.yaml"/>
   <arg name="sbus_config" default="$(arg config_dir)/sbus_calibration.yaml"/>
+  <arg name="auth" default="true" doc="authenticated command link (doc/command_link.md)"/>
+  <arg name="key_file" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/surface_teleop/command_link.key')"
+       doc="the pre-shared key file (mode 0600), a copy of the on-board one"/>
 
   <include if="$(arg joystick)" file="$(find surface_teleop)/launch/ground_station_input.launch">
     <arg name="input" value="$(arg input)"/>
@@ -29,7 +32,14 @@
     <arg name="config_dir" value="$(arg config_dir)"/>
     <arg name="joystick_config" value="$(arg joystick_config)"/>
     <arg name="sbus_config" value="$(arg sbus_config)"/>
+    <arg name="auth" value="$(arg auth)"/>
+    <arg name="key_file" value="$(arg key_file)"/>
   </include>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)"/>
+  <!-- The operator panel signs its mission actions with key 2 (doc/command_link.md). -->
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)">
+    <param name="auth/enabled" value="$(arg auth)"/>
+    <param name="auth/key_file" value="$(arg key_file)"/>
+    <param name="auth/key_id" value="2"/>
+  </node>
 </launch>

@@ -14,6 +14,10 @@
   <arg name="config_dir" default="$(find surface_teleop)/config/teleop"/>
   <arg name="joystick_config" default="$(arg config_dir)/joystick.yaml"/>
   <arg name="sbus_config" default="$(arg config_dir)/sbus_calibration.yaml"/>
+  <!-- authenticated commands (doc/command_link.md): the key file and this sender's key id -->
+  <arg name="auth" default="true"/>
+  <arg name="key_file" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/surface_teleop/command_link.key')"/>
+  <arg name="key_id" default="1"/>
 
   <node pkg="surface_teleop" type="ground_station_joystick" name="ground_station_joystick"
         output="screen">
@@ -28,5 +32,8 @@
     <rosparam ns="mappings/tunnel" command="load" file="$(arg config_dir)/tunnel.yaml"/>
     <rosparam ns="joystick" command="load" file="$(arg joystick_config)"/>
     <rosparam ns="sbus" command="load" file="$(arg sbus_config)"/>
+    <param name="auth/enabled" value="$(arg auth)"/>
+    <param name="auth/key_file" value="$(arg key_file)"/>
+    <param name="auth/key_id" value="$(arg key_id)"/>
   </node>
 </launch>

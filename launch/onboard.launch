@@ -20,6 +20,10 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="camera" default="true" doc="sim: render the stereo pair (the VO needs it)"/>
   <arg name="perception" default="true" doc="stereo_depth on the stereo pair"/>
+  <arg name="auth" default="true"
+       doc="authenticated command link (doc/command_link.md); false: anyone on the network commands"/>
+  <arg name="key_file" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/surface_teleop/command_link.key')"
+       doc="the pre-shared key file (mode 0600), the same as the ground station's: scripts/command_key"/>
 
   <group if="$(eval autopilot == 'sim')">
     <include file="$(find surface_teleop)/launch/m100_sim.launch">
@@ -52,5 +56,7 @@
         required="true">
     <rosparam command="load" file="$(arg controller_config)"/>
     <rosparam command="load" file="$(arg surface_file)"/>
+    <param name="auth/enabled" value="$(arg auth)"/>
+    <param name="auth/key_file" value="$(arg key_file)"/>
   </node>
 </launch>

@@ -22,6 +22,13 @@
   <arg name="sim_config" default="$(find surface_teleop)/config/m100_sim.yaml"/>
   <arg name="controller_config" default="$(find surface_teleop)/config/controller.yaml"/>
   <arg name="scenario_file" default="$(find surface_teleop)/config/scenarios/$(arg scenario).yaml"/>
+  <arg name="auth" default="true" doc="authenticated command link (doc/command_link.md)"/>
+  <arg name="key_file" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/surface_teleop/command_link.key')"
+       doc="the pre-shared key file: created (mode 0600) when missing, one machine here"/>
+
+  <!-- Evaluated before any node starts: the key exists when the controller reads it. -->
+  <param if="$(arg auth)" name="command_link/key_file"
+         command="$(find surface_teleop)/scripts/command_key ensure $(arg key_file)"/>
 
   <include file="$(find surface_teleop)/launch/onboard.launch">
     <arg name="autopilot" value="sim"/>
@@ -34,12 +41,17 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="perception" value="$(arg perception)"/>
     <arg name="initial_pose_file" value="$(eval scenario_file if scenario != 'none' else '')"/>
+    <arg name="auth" value="$(arg auth)"/>
+    <arg name="key_file" value="$(arg key_file)"/>
   </include>
 
   <node if="$(eval scenario != 'none')" pkg="surface_teleop" type="scripted_operator"
         name="scripted_operator" output="screen">
     <rosparam command="load" file="$(arg scenario_file)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
+    <param name="auth/enabled" value="$(arg auth)"/>
+    <param name="auth/key_file" value="$(arg key_file)"/>
+    <param name="auth/key_id" value="1"/>
   </node>
 
   <node if="$(eval output_dir != '')" pkg="surface_teleop" type="flight_evaluator"
@@ -58,5 +70,7 @@
          value="$(eval 'true' if scenario == 'none' and str(joystick).lower() == 'true' else 'false')"/>
     <arg name="input" value="$(arg input)"/>
     <arg name="device" value="$(arg device)"/>
+    <arg name="auth" value="$(arg auth)"/>
+    <arg name="key_file" value="$(arg key_file)"/>
   </include>
 </launch>

@@ -1,11 +1,14 @@
 // rostest: the surface_controller node, driven by synthetic odometry from a double integrator
 // that flies the setpoints it publishes. The checker also plays the autopilot's services.
+#include "surface_teleop/ros/teleop_command_link.h"
+
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Joy.h>
 #include <std_msgs/UInt8.h>
 #include <std_srvs/Trigger.h>
+#include <surface_teleop/AuthenticatedAction.h>
 #include <surface_teleop/ControllerStatus.h>
 #include <surface_teleop/DroneTaskControl.h>
 #include <surface_teleop/SDKControlAuthority.h>
@@ -16,6 +19,7 @@
 #include <atomic>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <mutex>
 
 using surface_teleop::ControllerStatus;
@@ -39,6 +43,9 @@ public:
     authority_srv_ =
         nh_.advertiseService("/dji_sdk/sdk_control_authority", &Harness::onAuthority, this);
     task_srv_ = nh_.advertiseService("/dji_sdk/drone_task_control", &Harness::onTask, this);
+    // The test signs with key 4 of the key file its launch file created.
+    signer_ = surface_teleop::ros_glue::MessageSigner::fromParameters(ros::NodeHandle("~"));
+    actions = std::make_unique<surface_teleop::ros_glue::MissionActionClient>(ros::NodeHandle("~"));
     position_ = Eigen::Vector3d(7.0, 0.0, 0.0);
     timer_ = nh_.createTimer(ros::Duration(0.01), &Harness::onTick, this);
   }
@@ -119,15 +126,27 @@ public:
     return true;
   }
 
-  void sendCommand(double v2, double v3, bool enable, double yaw_rate = 0.0)
+  // A command as the ground station signs it (stamped `stamp_offset_s` from now).
+  surface_teleop::TeleopCommand command(double v2, double v3, bool enable, double yaw_rate = 0.0,
+                                        double stamp_offset_s = 0.0)
   {
     surface_teleop::TeleopCommand c;
-    c.header.stamp = ros::Time::now();
+    c.header.stamp = ros::Time::now() + ros::Duration(stamp_offset_s);
     c.sequence = ++sequence_;
     c.v_tangential_2 = v2;
     c.v_tangential_3 = v3;
     c.yaw_rate = yaw_rate;
     c.enable = enable;
+    std::string reason;
+    EXPECT_TRUE(signer_->sign(&c, &reason)) << reason;
+    return c;
+  }
+  void sendCommand(double v2, double v3, bool enable, double yaw_rate = 0.0)
+  {
+    command_pub_.publish(command(v2, v3, enable, yaw_rate));
+  }
+  void publish(const surface_teleop::TeleopCommand& c)
+  {
     command_pub_.publish(c);
   }
   void sendFlightStatus(std::uint8_t status)
@@ -193,18 +212,19 @@ private:
   int setpoints_ = 0;
   int statuses_ = 0;
   int last_task_ = -1;
+  std::unique_ptr<surface_teleop::ros_glue::MessageSigner> signer_;
+
+public:
+  std::unique_ptr<surface_teleop::ros_glue::MissionActionClient> actions;
 };
 
 Harness* harness = nullptr;
 
-bool trigger(const std::string& name, std::string* message = nullptr)
+using Action = surface_teleop::AuthenticatedAction::Request;
+
+bool trigger(std::uint8_t action, std::string* message)
 {
-  std_srvs::Trigger srv;
-  if (!ros::service::waitForService(name, ros::Duration(10.0)) || !ros::service::call(name, srv))
-    return false;
-  if (message)
-    *message = srv.response.message;
-  return srv.response.success;
+  return harness->actions->call(action, message, 10.0);
 }
 
 }  // namespace
@@ -224,7 +244,7 @@ TEST(SurfaceControllerNode, OnTheGroundItPublishesStatusAndNoSetpoint)
 TEST(SurfaceControllerNode, TakeoffEngageAndTeleopKeepTheMavOnTheCylinder)
 {
   std::string message;
-  ASSERT_TRUE(trigger("/surface_controller/takeoff", &message)) << message;
+  ASSERT_TRUE(trigger(Action::TAKEOFF, &message)) << message;
   EXPECT_GE(harness->authority_requests_.load(), 1);
   ASSERT_TRUE(harness->waitFor([](const ControllerStatus& s)
                                { return s.state == ControllerStatus::STATE_TAKING_OFF; },
@@ -232,7 +252,7 @@ TEST(SurfaceControllerNode, TakeoffEngageAndTeleopKeepTheMavOnTheCylinder)
   harness->sendFlightStatus(3);  // IN_AIR_STANDBY
   ASSERT_TRUE(harness->waitFor(
       [](const ControllerStatus& s) { return s.state == ControllerStatus::STATE_HOLD; }, 5.0));
-  ASSERT_TRUE(trigger("/surface_controller/engage", &message)) << message;
+  ASSERT_TRUE(trigger(Action::ENGAGE, &message)) << message;
   ASSERT_TRUE(harness->waitFor([](const ControllerStatus& s)
                                { return s.state == ControllerStatus::STATE_HOLD && s.on_surface; },
                                40.0))
@@ -274,6 +294,62 @@ TEST(SurfaceControllerNode, NanCommandIsRefusedAndCounted)
       3.0));
 }
 
+TEST(SurfaceControllerNode, ForgedReplayedAndFutureCommandsAreRefusedAndCounted)
+{
+  const auto push = [] { harness->sendCommand(0.3, 0.0, true); };
+  ASSERT_TRUE(harness->waitFor([](const ControllerStatus& s)
+                               { return s.state == ControllerStatus::STATE_TELEOP; },
+                               5.0, push));
+  const ControllerStatus before = harness->status();
+  EXPECT_TRUE(before.link_authenticated);
+  // Unsigned, then tampered after signing, then replayed, then stamped one hour ahead.
+  surface_teleop::TeleopCommand unsigned_command;
+  unsigned_command.header.stamp = ros::Time::now();
+  unsigned_command.sequence = 1000000;
+  unsigned_command.enable = true;
+  unsigned_command.v_tangential_2 = -0.5;
+  harness->publish(unsigned_command);
+  surface_teleop::TeleopCommand tampered = harness->command(0.3, 0.0, true);
+  tampered.v_tangential_2 = -0.5;
+  harness->publish(tampered);
+  const surface_teleop::TeleopCommand replayed = harness->command(0.3, 0.0, true);
+  harness->publish(replayed);
+  harness->publish(replayed);
+  harness->publish(harness->command(-0.5, 0.0, true, 0.0, 3600.0));
+  ASSERT_TRUE(harness->waitFor(
+      [&before](const ControllerStatus& s)
+      {
+        return s.commands_refused_bad_tag == before.commands_refused_bad_tag + 2 &&
+               s.commands_refused_replay == before.commands_refused_replay + 1 &&
+               s.commands_refused_future == before.commands_refused_future + 1;
+      },
+      3.0, push))
+      << "refusals not counted";
+  EXPECT_EQ(harness->status().commands_rejected, before.commands_rejected + 4);
+  EXPECT_EQ(harness->status().state, ControllerStatus::STATE_TELEOP);
+  EXPECT_GT(harness->status().v_operator_2, 0.0) << "a refused command was flown";
+}
+
+TEST(SurfaceControllerNode, OnlyAuthenticatedActionsAreServed)
+{
+  // The plain services are not offered with authentication on ...
+  EXPECT_FALSE(ros::service::exists("/surface_controller/land", false));
+  EXPECT_FALSE(ros::service::exists("/surface_controller/set_surface", false));
+  // ... and an action without a valid tag is refused.
+  surface_teleop::AuthenticatedAction srv;
+  srv.request.action = Action::LAND;
+  srv.request.stamp = ros::Time::now();
+  srv.request.key_id = 4;
+  srv.request.counter = 1u << 40;
+  srv.request.tag.assign(32, 0);
+  ASSERT_TRUE(ros::service::call("/surface_controller/authenticated_action", srv));
+  EXPECT_FALSE(srv.response.success);
+  EXPECT_NE(srv.response.message.find("bad tag"), std::string::npos) << srv.response.message;
+  ros::WallDuration(0.1).sleep();
+  EXPECT_NE(harness->status().state, ControllerStatus::STATE_LANDING);
+  EXPECT_GE(harness->status().actions_refused, 1u);
+}
+
 TEST(SurfaceControllerNode, MalformedSurfaceIsRefusedAndTheCurrentOneKept)
 {
   surface_teleop::SetSurface srv;
@@ -282,9 +358,9 @@ TEST(SurfaceControllerNode, MalformedSurfaceIsRefusedAndTheCurrentOneKept)
   srv.request.u2.x = 1.0;  // not orthogonal to u1
   srv.request.width1 = 10.0;
   srv.request.width2 = 5.0;
-  ASSERT_TRUE(ros::service::call("/surface_controller/set_surface", srv));
-  EXPECT_FALSE(srv.response.success);
-  EXPECT_NE(srv.response.message.find("orthogonal"), std::string::npos) << srv.response.message;
+  std::string message;
+  EXPECT_FALSE(harness->actions->setSurface(srv.request, &message));
+  EXPECT_NE(message.find("orthogonal"), std::string::npos) << message;
   ros::WallDuration(0.2).sleep();
   const ControllerStatus s = harness->status();
   EXPECT_EQ(s.surface_type, ControllerStatus::SURFACE_CYLINDER);
@@ -298,8 +374,8 @@ TEST(SurfaceControllerNode, ValidSurfaceIsTakenAndShownOnTheParameterServer)
   srv.request.point.z = 1.0;
   srv.request.radius = 5.0;
   srv.request.height = 6.0;
-  ASSERT_TRUE(ros::service::call("/surface_controller/set_surface", srv));
-  EXPECT_TRUE(srv.response.success) << srv.response.message;
+  std::string message;
+  EXPECT_TRUE(harness->actions->setSurface(srv.request, &message)) << message;
   double radius = 0.0;
   EXPECT_TRUE(ros::param::get("/surface_controller/surface/radius", radius));
   EXPECT_DOUBLE_EQ(radius, 5.0);
@@ -307,8 +383,7 @@ TEST(SurfaceControllerNode, ValidSurfaceIsTakenAndShownOnTheParameterServer)
   ASSERT_TRUE(harness->waitFor([](const ControllerStatus& s)
                                { return s.state == ControllerStatus::STATE_HOLD && !s.on_surface; },
                                3.0));
-  std::string message;
-  ASSERT_TRUE(trigger("/surface_controller/engage", &message)) << message;
+  ASSERT_TRUE(trigger(Action::ENGAGE, &message)) << message;
   ASSERT_TRUE(harness->waitFor(
       [](const ControllerStatus& s) {
         return s.state == ControllerStatus::STATE_HOLD && s.on_surface &&
@@ -333,7 +408,7 @@ TEST(SurfaceControllerNode, LostOdometryStopsTheSetpointsAndIsReported)
 TEST(SurfaceControllerNode, LandingEndsIdle)
 {
   std::string message;
-  ASSERT_TRUE(trigger("/surface_controller/land", &message)) << message;
+  ASSERT_TRUE(trigger(Action::LAND, &message)) << message;
   ASSERT_TRUE(harness->waitFor(
       [](const ControllerStatus& s) { return s.state == ControllerStatus::STATE_LANDING; }, 3.0));
   harness->sendFlightStatus(1);  // ON_GROUND_STANDBY
