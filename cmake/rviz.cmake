@@ -12,7 +12,7 @@ find_package(Qt5 REQUIRED COMPONENTS Widgets)
 surface_teleop_ros_library(surface_teleop_rviz_plugins SOURCES
   include/surface_teleop/rviz/operator_panel.h
   src/rviz/operator_panel.cpp
-  LIBS ${rviz_LIBRARIES} Qt5::Widgets)
+  LIBS surface_teleop_command_link_ros ${rviz_LIBRARIES} Qt5::Widgets)
 target_include_directories(surface_teleop_rviz_plugins PRIVATE ${rviz_INCLUDE_DIRS})
 set_target_properties(surface_teleop_rviz_plugins PROPERTIES AUTOMOC ON)
 # Qt's "signals"/"slots" macros clash with Boost.Signals2 names seen through roscpp headers.

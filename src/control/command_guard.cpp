@@ -57,11 +57,12 @@ bool CommandGuard::accept(const OperatorCommand& c, double now_s, std::string* r
   else if (c.stick_mapping != static_cast<int>(StickMapping::kVerticalSurface) &&
            c.stick_mapping != static_cast<int>(StickMapping::kTunnel))
     why << "unknown stick mapping " << c.stick_mapping;
-  else if (has_last_ && c.sequence != 0 && c.sequence <= last_.sequence &&
-           last_.sequence - c.sequence < kRestartGap)
-    why << "out-of-order sequence " << c.sequence << " (last " << last_.sequence << ")";
+  Sender& sender = senders_[c.sender];
+  if (why.tellp() == 0 && sender.has_sequence && c.sequence != 0 &&
+      c.sequence <= sender.last_sequence && sender.last_sequence - c.sequence < kRestartGap)
+    why << "out-of-order sequence " << c.sequence << " (last " << sender.last_sequence << ")";
   if (why.tellp() == 0 && config_.max_delay_s > 0.0 && c.stamp_s > 0.0 && std::isfinite(c.stamp_s))
-    checkDelay(c.stamp_s, now_s, &why);
+    checkDelay(c.stamp_s, now_s, &sender, &why);
   if (why.tellp() != 0)
   {
     ++rejected_;
@@ -69,39 +70,42 @@ bool CommandGuard::accept(const OperatorCommand& c, double now_s, std::string* r
       *reason = why.str();
     return false;
   }
+  sender.has_sequence = true;
+  sender.last_sequence = c.sequence;
   last_ = c;
   has_last_ = true;
   last_time_s_ = now_s;
   return true;
 }
 
-bool CommandGuard::checkDelay(double stamp_s, double now_s, std::ostringstream* why)
+bool CommandGuard::checkDelay(double stamp_s, double now_s, Sender* sender, std::ostringstream* why)
 {
+  Sender& s = *sender;
   const double delay = now_s - stamp_s;
-  if (!has_delay_baseline_)
+  if (!s.has_baseline)
   {
-    has_delay_baseline_ = true;
-    delay_baseline_s_ = delay;
-    delay_baseline_time_s_ = now_s;
+    s.has_baseline = true;
+    s.baseline_s = delay;
+    s.baseline_time_s = now_s;
   }
   // The baseline may rise by the creep since its last update: drift, not an outage.
-  const double allowed_rise = kDelayBaselineCreep * std::max(0.0, now_s - delay_baseline_time_s_);
-  const double excess = delay - (delay_baseline_s_ + allowed_rise);
+  const double allowed_rise = kDelayBaselineCreep * std::max(0.0, now_s - s.baseline_time_s);
+  const double excess = delay - (s.baseline_s + allowed_rise);
   if (excess > config_.max_delay_s || excess < -config_.max_future_s)
   {
-    outliers_.push_back({delay, now_s});
-    while (static_cast<int>(outliers_.size()) > config_.clock_step_commands)
-      outliers_.pop_front();
-    double lo = outliers_.front().delay_s, hi = lo;
-    for (const Outlier& o : outliers_)
+    s.outliers.push_back({delay, now_s});
+    while (static_cast<int>(s.outliers.size()) > config_.clock_step_commands)
+      s.outliers.pop_front();
+    double lo = s.outliers.front().delay_s, hi = lo;
+    for (const Outlier& o : s.outliers)
     {
       lo = std::min(lo, o.delay_s);
       hi = std::max(hi, o.delay_s);
     }
     const bool clock_step =
-        static_cast<int>(outliers_.size()) == config_.clock_step_commands &&
+        static_cast<int>(s.outliers.size()) == config_.clock_step_commands &&
         hi - lo <= config_.clock_step_spread_s &&
-        outliers_.back().arrival_s - outliers_.front().arrival_s >= config_.clock_step_min_span_s;
+        s.outliers.back().arrival_s - s.outliers.front().arrival_s >= config_.clock_step_min_span_s;
     if (!clock_step)
     {
       if (excess > 0.0)
@@ -119,21 +123,22 @@ bool CommandGuard::checkDelay(double stamp_s, double now_s, std::ostringstream* 
     }
     // The sender's clock stepped: the baseline follows, from the smallest of the agreeing
     // delays (the one least delayed by the network).
-    delay_baseline_s_ = lo;
-    delay_baseline_time_s_ = now_s;
+    s.baseline_s = lo;
+    s.baseline_time_s = now_s;
   }
-  outliers_.clear();
-  delay_baseline_s_ = std::min(delay, delay_baseline_s_ + allowed_rise);
-  delay_baseline_time_s_ = now_s;
+  s.outliers.clear();
+  s.baseline_s = std::min(delay, s.baseline_s + allowed_rise);
+  s.baseline_time_s = now_s;
   return true;
 }
 
-bool CommandGuard::stampPlausible(double stamp_s, double now_s, double max_late_s,
-                                  std::string* reason) const
+bool CommandGuard::stampPlausible(std::uint32_t sender, double stamp_s, double now_s,
+                                  double max_late_s, std::string* reason) const
 {
-  if (!has_delay_baseline_ || config_.max_delay_s <= 0.0)
+  const auto it = senders_.find(sender);
+  if (it == senders_.end() || !it->second.has_baseline || config_.max_delay_s <= 0.0)
     return true;
-  const double excess = (now_s - stamp_s) - delay_baseline_s_;
+  const double excess = (now_s - stamp_s) - it->second.baseline_s;
   std::ostringstream why;
   if (!std::isfinite(stamp_s))
     why << "non-finite stamp";

@@ -10,8 +10,10 @@ namespace control
 std::string validate(const InputShapingConfig& c)
 {
   std::ostringstream out;
-  if (!(c.max_speed_mps > 0.0) || !std::isfinite(c.max_speed_mps))
-    out << "max_speed_mps must be positive (got " << c.max_speed_mps << ")";
+  if (!(c.max_speed_mps > 0.0) || !(c.max_speed_mps <= kM100MaxDescentSpeedMps))
+    out << "max_speed_mps must be in (0, " << kM100MaxDescentSpeedMps
+        << "] m/s, the M100's descent speed: a tangential direction may be vertical (got "
+        << c.max_speed_mps << ")";
   else if (!(c.min_speed_mps > 0.0) || !(c.min_speed_mps < c.max_speed_mps))
     out << "min_speed_mps must be in (0, max_speed_mps) as eq. (9) requires (got "
         << c.min_speed_mps << ")";

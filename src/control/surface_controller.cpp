@@ -72,6 +72,9 @@ std::string validate(const MissionConfig& c)
     out << "zero_input_hold_delay_s must be >= 0 (got " << c.zero_input_hold_delay_s << ")";
   else if (!(c.hold_capture_speed_mps > 0.0) || !std::isfinite(c.hold_capture_speed_mps))
     out << "hold_capture_speed_mps must be positive (got " << c.hold_capture_speed_mps << ")";
+  else if (c.hold_capture_speed_mps > kM100MaxDescentSpeedMps)
+    out << "hold_capture_speed_mps must be at most " << kM100MaxDescentSpeedMps
+        << " m/s, the M100's descent speed (got " << c.hold_capture_speed_mps << ")";
   else if (!(c.takeoff_timeout_s > 0.0) || !std::isfinite(c.takeoff_timeout_s))
     out << "takeoff_timeout_s must be positive (got " << c.takeoff_timeout_s << ")";
   return out.str();
@@ -90,10 +93,10 @@ std::string validate(const ControllerConfig& c)
   }
   if (!(c.anticipation.tunnel_junction_radius_m >= 0.0) ||
       !(c.anticipation.tunnel_junction_radius_m <= 1.0))
-    return "anticipation.tunnel_junction_radius_m: must be in [0, 1] m (got " +
+    return "anticipation.tunnel_junction_radius_m must be in [0, 1] m (got " +
            std::to_string(c.anticipation.tunnel_junction_radius_m) + ")";
   if (!(c.anticipation.anticipation_s >= 0.0) || !(c.anticipation.anticipation_s <= 2.0))
-    return "anticipation.lookahead_s: must be in [0, 2] s (got " +
+    return "anticipation.lookahead_s must be in [0, 2] s (got " +
            std::to_string(c.anticipation.anticipation_s) + ")";
   if (std::abs(c.filter.max_speed_mps - c.input.max_speed_mps) > 1e-9)
     return "filter.max_speed_mps must equal input.max_speed_mps (v_max of eqs. 9 and 14)";

@@ -95,6 +95,7 @@ private:
     if (!(action_max_delay_s_ > 0.0) || action_max_delay_s_ > 60.0)
       throw ros_glue::ParameterError("parameter " + pnh_.resolveName("auth/action_max_delay_s") +
                                      " must be in (0, 60] s");
+    params.warnUnusedParameters();
     if (!(estimator_status_timeout_s_ > 0.0) || estimator_status_timeout_s_ > 10.0)
       throw ros_glue::ParameterError("parameter " + pnh_.resolveName("estimator_status_timeout_s") +
                                      " must be in (0, 10] s");
@@ -218,8 +219,9 @@ private:
         refusal = teleop::toString(auth);
       else if (action.empty())
         refusal = "unknown action " + std::to_string(req.action);
-      else if (!controller_->commandGuard().stampPlausible(
-                   req.stamp.toSec(), ros::Time::now().toSec(), action_max_delay_s_, &refusal))
+      else if (!controller_->commandGuard().stampPlausible(req.key_id, req.stamp.toSec(),
+                                                           ros::Time::now().toSec(),
+                                                           action_max_delay_s_, &refusal))
         refusal = "stamp " + refusal;
       else if (req.action == AuthenticatedAction::Request::SET_SURFACE &&
                !deserialize(req.surface, &surface))

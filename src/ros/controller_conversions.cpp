@@ -91,8 +91,13 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("feedback/kd_horizontal", &c.feedback.kd_horizontal);
   p.read("feedback/kp_vertical", &c.feedback.kp_vertical);
   p.read("feedback/kd_vertical", &c.feedback.kd_vertical);
+  // The parameter is in degrees, the core in radians: checked here so the error names it.
   double max_tilt_deg = c.feedback.max_tilt_rad * 180.0 / M_PI;
   p.read("feedback/max_tilt_deg", &max_tilt_deg);
+  if (!(max_tilt_deg > 0.0 && max_tilt_deg <= 35.0))
+    throw ParameterError("invalid parameter " + p.resolved("feedback/max_tilt_deg") +
+                         " must be in (0, 35] deg, the M100's limit (got " +
+                         std::to_string(max_tilt_deg) + ")");
   c.feedback.max_tilt_rad = max_tilt_deg * M_PI / 180.0;
   p.read("feedback/hover_thrust_percent", &c.feedback.hover_thrust_percent);
   p.read("feedback/min_thrust_percent", &c.feedback.min_thrust_percent);
@@ -127,8 +132,8 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   const std::string reason = control::validate(c);
   if (!reason.empty())
   {
-    // "feedback.kp_vertical: must be ..." -> the parameter "~feedback/kp_vertical".
-    std::string name = reason.substr(0, reason.find(' '));
+    // "feedback.kp_vertical must be ..." -> the parameter "~feedback/kp_vertical".
+    std::string name = reason.substr(0, reason.find_first_of(" :"));
     std::replace(name.begin(), name.end(), '.', '/');
     throw ParameterError("invalid parameter " + p.resolved(name) + " (" + reason + ")");
   }
@@ -233,6 +238,7 @@ control::OperatorCommand fromMessage(const TeleopCommand& m)
   c.stick_mapping = m.stick_mapping;
   c.enable = m.enable;
   c.stamp_s = m.header.stamp.toSec();
+  c.sender = m.key_id;
   return c;
 }
 

@@ -2,7 +2,10 @@
 
 #include "surface_teleop/ros/sim_params.h"
 
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/QuaternionStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
 #include <nav_msgs/Odometry.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/BatteryState.h>
@@ -101,7 +104,10 @@ M100SimNode::M100SimNode(const ros::NodeHandle& nh, const ros::NodeHandle& priva
       {"battery_rate_hz", &rates_.battery_rate_hz},
       {"rc_rate_hz", &rates_.rc_rate_hz},
       {"laser_rate_hz", &rates_.laser_rate_hz},
-      {"ground_truth_rate_hz", &rates_.ground_truth_rate_hz}};
+      {"ground_truth_rate_hz", &rates_.ground_truth_rate_hz},
+      {"velocity_rate_hz", &rates_.velocity_rate_hz},
+      {"local_position_rate_hz", &rates_.local_position_rate_hz},
+      {"status_rate_hz", &rates_.sim_status_rate_hz}};
   for (const auto& rate : rates)
   {
     params.read(rate.first, rate.second);
@@ -115,12 +121,16 @@ M100SimNode::M100SimNode(const ros::NodeHandle& nh, const ros::NodeHandle& priva
   rc_.period_s = 1.0 / rates_.rc_rate_hz;
   laser_.period_s = 1.0 / rates_.laser_rate_hz;
   ground_truth_.period_s = 1.0 / rates_.ground_truth_rate_hz;
+  velocity_.period_s = 1.0 / rates_.velocity_rate_hz;
+  local_position_.period_s = 1.0 / rates_.local_position_rate_hz;
+  sim_status_.period_s = 1.0 / rates_.sim_status_rate_hz;
 
   const SimStereoCamera::Config camera_config =
       SimStereoCamera::readConfig(params, config.physics_rate_hz);
   camera_.period_s = 1.0 / camera_config.rate_hz;
 
   sim_ = std::make_unique<sim::M100Sim>(config);
+  local_origin_m_ = sim_->vehicle().state().position_m;
 
   clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   imu_pub_ = nh_.advertise<sensor_msgs::Imu>("/dji_sdk/imu", 10);
@@ -131,6 +141,10 @@ M100SimNode::M100SimNode(const ros::NodeHandle& nh, const ros::NodeHandle& priva
   rc_pub_ = nh_.advertise<sensor_msgs::Joy>("/dji_sdk/rc", 10);
   laser_pub_ = nh_.advertise<sensor_msgs::Range>("/laser_height", 10);
   ground_truth_pub_ = nh_.advertise<nav_msgs::Odometry>("/sim/ground_truth/odometry", 10);
+  velocity_pub_ = nh_.advertise<geometry_msgs::Vector3Stamped>("/dji_sdk/velocity", 10);
+  local_position_pub_ = nh_.advertise<geometry_msgs::PointStamped>("/dji_sdk/local_position", 10);
+  sim_status_pub_ =
+      ros::NodeHandle(private_nh).advertise<diagnostic_msgs::DiagnosticArray>("status", 1, true);
   setpoint_sub_ = nh_.subscribe("/dji_sdk/flight_control_setpoint_generic", 10,
                                 &M100SimNode::onSetpoint, this, ros::TransportHints().tcpNoDelay());
   authority_srv_ =
@@ -139,6 +153,7 @@ M100SimNode::M100SimNode(const ros::NodeHandle& nh, const ros::NodeHandle& priva
   arm_srv_ = nh_.advertiseService("/dji_sdk/drone_arm_control", &M100SimNode::onArm, this);
   if (camera_config.enabled)
     stereo_camera_ = std::make_unique<SimStereoCamera>(nh_, camera_config, params);
+  params.warnUnusedParameters();
 
   wall_start_ = ros::WallTime::now();
   sim_start_s_ = sim_->time();
@@ -254,6 +269,29 @@ void M100SimNode::publishDue()
   }
   if (ground_truth_.due(t))
     publishGroundTruth(now);
+  if (velocity_.due(t))
+  {
+    // dji_sdk: the velocity in the ground ENU frame ("ground_ENU").
+    geometry_msgs::Vector3Stamped velocity;
+    velocity.header.stamp = now;
+    velocity.header.frame_id = "ground_ENU";
+    velocity.vector = toMsg(vehicle.state().velocity_mps);
+    velocity_pub_.publish(velocity);
+  }
+  if (local_position_.due(t))
+  {
+    // dji_sdk: ENU metres from the local reference; here the take-off point (no GPS indoors).
+    const Eigen::Vector3d p = vehicle.state().position_m - local_origin_m_;
+    geometry_msgs::PointStamped position;
+    position.header.stamp = now;
+    position.header.frame_id = "local";
+    position.point.x = p.x();
+    position.point.y = p.y();
+    position.point.z = p.z();
+    local_position_pub_.publish(position);
+  }
+  if (sim_status_.due(t))
+    publishStatus(now);
   if (stereo_camera_ && camera_.due(t))
     captureStereo(now);
 }
@@ -288,8 +326,48 @@ void M100SimNode::publishGroundTruth(const ros::Time& stamp)
   ground_truth_pub_.publish(odom);
 }
 
-void M100SimNode::onSetpoint(const sensor_msgs::Joy::ConstPtr& msg)
+void M100SimNode::publishStatus(const ros::Time& stamp)
 {
+  diagnostic_msgs::DiagnosticArray array;
+  array.header.stamp = stamp;
+  diagnostic_msgs::DiagnosticStatus status;
+  status.name = "m100_sim: autopilot link";
+  status.hardware_id = "m100_sim";
+  status.level = setpoints_not_holder_ > 0 ? diagnostic_msgs::DiagnosticStatus::WARN
+                                           : diagnostic_msgs::DiagnosticStatus::OK;
+  status.message = authority_holder_.empty() ? "no control authority"
+                                             : "control authority held by " + authority_holder_;
+  const auto add = [&status](const std::string& key, const std::string& value)
+  {
+    diagnostic_msgs::KeyValue entry;
+    entry.key = key;
+    entry.value = value;
+    status.values.push_back(entry);
+  };
+  add("authority_holder", authority_holder_);
+  add("setpoints_accepted", std::to_string(setpoints_accepted_));
+  add("setpoints_clamped", std::to_string(sim_->autopilot().clampedCount()));
+  add("setpoints_refused", std::to_string(setpoints_refused_));
+  add("setpoints_from_others", std::to_string(setpoints_not_holder_));
+  array.status.push_back(status);
+  sim_status_pub_.publish(array);
+}
+
+void M100SimNode::onSetpoint(const ros::MessageEvent<const sensor_msgs::Joy>& event)
+{
+  const sensor_msgs::Joy::ConstPtr msg = event.getConstMessage();
+  const std::string& publisher = event.getPublisherName();
+  // Without any holder the autopilot itself ignores the setpoint (no authority).
+  if (!authority_holder_.empty() && publisher != authority_holder_)
+  {
+    ++setpoints_not_holder_;
+    ROS_WARN_THROTTLE(1.0,
+                      "m100_sim: setpoint from %s refused: the control authority is held by %s "
+                      "(%lu refused)",
+                      publisher.c_str(), authority_holder_.c_str(),
+                      static_cast<unsigned long>(setpoints_not_holder_));
+    return;
+  }
   if (msg->axes.size() < 5)
   {
     logRejection("setpoint refused: axes must be [x, y, z, yaw, flag]");
@@ -308,7 +386,16 @@ void M100SimNode::onSetpoint(const sensor_msgs::Joy::ConstPtr& msg)
   setpoint.flag = static_cast<std::uint8_t>(msg->axes[4]);  // dji_sdk casts the float to uint8
   const sim::SetpointResult result = sim_->submitSetpoint(setpoint);
   if (result.outcome != sim::SetpointOutcome::kAccepted)
+  {
+    ++setpoints_refused_;
     logRejection(std::string("setpoint ") + sim::toString(result.outcome) + ": " + result.reason);
+    return;
+  }
+  ++setpoints_accepted_;
+  if (!result.clamped.empty())
+    ROS_WARN_THROTTLE(1.0, "m100_sim: setpoint beyond the M100's limits: %s (%lu clamped so far)",
+                      result.clamped.c_str(),
+                      static_cast<unsigned long>(sim_->autopilot().clampedCount()));
 }
 
 void M100SimNode::logRejection(const std::string& reason)
@@ -320,11 +407,28 @@ void M100SimNode::logRejection(const std::string& reason)
   last_rejection_log_s_ = sim_->time();
 }
 
-bool M100SimNode::onAuthority(SDKControlAuthority::Request& req, SDKControlAuthority::Response& res)
+bool M100SimNode::onAuthority(
+    ros::ServiceEvent<SDKControlAuthority::Request, SDKControlAuthority::Response>& event)
 {
-  const sim::Ack ack = sim_->setControlAuthority(req.control_enable == req.REQUEST_CONTROL);
-  ROS_INFO_STREAM("m100_sim: " << ack.message);
-  fillAck(ack, kCmdIdAuthority, &res);
+  const SDKControlAuthority::Request& req = event.getRequest();
+  const std::string& caller = event.getCallerName();
+  const bool obtain = req.control_enable == req.REQUEST_CONTROL;
+  sim::Ack ack;
+  if (!authority_holder_.empty() && caller != authority_holder_)
+    ack = sim::Ack{false, "control authority held by " + authority_holder_ + ": " +
+                              (obtain ? "request" : "release") + " from " + caller + " refused"};
+  else
+  {
+    ack = sim_->setControlAuthority(obtain);
+    if (ack.result)
+      authority_holder_ = obtain ? caller : "";
+    ack.message += " (" + caller + ")";
+  }
+  if (ack.result)
+    ROS_INFO_STREAM("m100_sim: " << ack.message);
+  else
+    ROS_WARN_STREAM("m100_sim: " << ack.message);
+  fillAck(ack, kCmdIdAuthority, &event.getResponse());
   return true;
 }
 

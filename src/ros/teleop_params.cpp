@@ -139,6 +139,11 @@ void readSbus(const ParamReader& params, GroundStationConfig* config)
   check(params, "sbus/switch_threshold",
         sbus.switch_threshold > -1.0 && sbus.switch_threshold < 1.0,
         "must be in (-1, 1), got " + std::to_string(sbus.switch_threshold));
+  params.read("sbus/calibration_margin", &sbus.calibration_margin);
+  check(params, "sbus/calibration_margin",
+        sbus.calibration_margin >= 0.0 && sbus.calibration_margin <= 0.5,
+        "must be in [0, 0.5] (a fraction of the half range), got " +
+            std::to_string(sbus.calibration_margin));
 
   const teleop::ChannelCalibration fallback =
       readCalibration(params, "sbus/calibration/default", teleop::ChannelCalibration());
@@ -193,6 +198,10 @@ GroundStationConfig readGroundStationConfig(const ros::NodeHandle& private_nh)
 
   teleop::StickMapper::Config& mapper = config.mapper;
   params.read("v_max_mps", &mapper.v_max_mps);
+  // The M100's descent speed (4 m/s) bounds any speed along a surface: a tangential direction
+  // may be vertical. The controller applies the same bound to its own v_max.
+  check(params, "v_max_mps", mapper.v_max_mps <= 4.0,
+        "must be at most 4 m/s, the M100's descent speed, got " + std::to_string(mapper.v_max_mps));
   params.read("omega_max_radps", &mapper.omega_max_radps);
   mapper.vertical_surface =
       readMapping(params, "mappings/vertical_surface", mapper.vertical_surface);

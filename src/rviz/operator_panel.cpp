@@ -1,6 +1,5 @@
 #include "surface_teleop/rviz/operator_panel.h"
 
-#include <std_srvs/Trigger.h>
 #include <surface_teleop/EstimatorStatus.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -25,6 +24,9 @@ namespace rviz_plugins
 namespace
 {
 const char* const kMissionNames[] = {"takeoff", "engage", "hold", "land"};
+const std::uint8_t kMissionActions[] = {
+    AuthenticatedAction::Request::TAKEOFF, AuthenticatedAction::Request::ENGAGE,
+    AuthenticatedAction::Request::HOLD, AuthenticatedAction::Request::LAND};
 // Alt+T, Alt+E, Alt+O, Alt+L (Alt+H and Alt+F are rviz's Help and File menus).
 const char* const kMissionLabels[] = {"&Take off", "&Engage", "H&old", "&Land"};
 
@@ -181,6 +183,7 @@ void OperatorPanel::subscribe()
   if (status_sub_ && status_sub_.getTopic() == topic)
     return;
   status_sub_ = nh_.subscribe(topic, 5, &OperatorPanel::onStatus, this);
+  makeActionClient();
   last_status_.reset();
   shown_surface_type_ = 255;
   ROS_INFO("surface_teleop/OperatorPanel: watching %s", topic.c_str());
@@ -230,7 +233,15 @@ void OperatorPanel::onStatus(const ControllerStatus::ConstPtr& msg)
       localization_label_->setText(coloured("LOST: landing", "red") +
                                    (reason.isEmpty() ? "" : " (" + reason.toHtmlEscaped() + ")"));
   }
-  rejected_label_->setText(QString::number(msg->commands_rejected));
+  rejected_label_->setText(
+      QString("%1 (forged %2, replayed %3, unknown key %4, stale %5, future %6)%7")
+          .arg(msg->commands_rejected)
+          .arg(msg->commands_refused_bad_tag)
+          .arg(msg->commands_refused_replay)
+          .arg(msg->commands_refused_unknown_key)
+          .arg(msg->commands_refused_stale)
+          .arg(msg->commands_refused_future)
+          .arg(msg->link_authenticated ? "" : ", NOT AUTHENTICATED"));
   const auto& w = msg->disturbance;
   disturbance_label_->setText(QString("(%1, %2, %3) m/s², |w| %4")
                                   .arg(w.x, 0, 'f', 2)
@@ -282,6 +293,26 @@ void OperatorPanel::runInBackground(Work work, Done done)
       .detach();
 }
 
+void OperatorPanel::makeActionClient()
+{
+  // The rviz node's private auth/* parameters (launch/ground_station.launch: key 2).
+  try
+  {
+    actions_ =
+        std::make_shared<ros_glue::MissionActionClient>(ros::NodeHandle("~"), controller_ns_);
+    for (QPushButton* button : mission_buttons_)
+      button->setEnabled(true);
+  }
+  catch (const ros_glue::ParameterError& error)
+  {
+    actions_.reset();
+    ROS_ERROR("surface_teleop/OperatorPanel: mission buttons disabled: %s", error.what());
+    answer_label_->setText(coloured(QString("mission buttons disabled: ") + error.what(), "red"));
+    for (QPushButton* button : mission_buttons_)
+      button->setEnabled(false);
+  }
+}
+
 void OperatorPanel::callMission(Mission mission)
 {
   const std::string service = controller_ns_ + "/" + kMissionNames[mission];
@@ -293,22 +324,15 @@ void OperatorPanel::callMission(Mission mission)
     bool success = false;
     std::string text;
   };
+  // The worker holds its own reference: the panel may be destroyed while it waits.
+  const std::shared_ptr<ros_glue::MissionActionClient> actions = actions_;
   runInBackground<Answer>(
-      [service, timeout_s]()
+      [actions, mission, timeout_s]()
       {
         Answer answer;
-        std_srvs::Trigger trigger;
-        // Wall-clock wait: on the ground station, sim time stops with the link.
-        if (!ros::service::waitForService(service, static_cast<int32_t>(1000.0 * timeout_s)))
-          answer.text =
-              "not available within " + std::to_string(static_cast<int>(timeout_s)) + " s";
-        else if (!ros::service::call(service, trigger))
-          answer.text = "call failed (connection lost?)";
-        else
-        {
-          answer.success = trigger.response.success;
-          answer.text = (answer.success ? "" : "refused: ") + trigger.response.message;
-        }
+        std::string message;
+        answer.success = actions && actions->call(kMissionActions[mission], &message, timeout_s);
+        answer.text = (answer.success ? "" : "refused: ") + message;
         return answer;
       },
       [service, mission](OperatorPanel& panel, const Answer& answer)

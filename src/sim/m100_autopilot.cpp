@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace surface_teleop
 {
@@ -106,7 +107,37 @@ SetpointResult M100Autopilot::submitSetpoint(const GenericSetpoint& setpoint, do
   if (!decoding.supported)
     return {SetpointOutcome::kRefused, decoding.reason};
   pending_.push(now_s, ActiveSetpoint{setpoint, decoding.mode});
-  return {SetpointOutcome::kAccepted, ""};
+  SetpointResult result;
+  result.clamped = describeClamp(setpoint, decoding.mode);
+  clamped_count_ += !result.clamped.empty();
+  return result;
+}
+
+std::string M100Autopilot::describeClamp(const GenericSetpoint& sp, const SetpointMode& mode) const
+{
+  // The limits runSetpoint() applies, said with the value that hit them.
+  std::ostringstream out;
+  const auto beyond = [&out](const char* what, double value, double limit, const char* unit)
+  {
+    if (std::abs(value) <= limit)
+      return;
+    out << (out.tellp() > 0 ? ", " : "") << what << " " << value << " " << unit << " clamped to +-"
+        << limit;
+  };
+  if (mode.horizontal == HorizontalMode::kAngle)
+  {
+    beyond("roll", sp.x, vehicle_.max_tilt_rad, "rad");
+    beyond("pitch", sp.y, vehicle_.max_tilt_rad, "rad");
+  }
+  else
+    beyond("horizontal speed", std::hypot(sp.x, sp.y), config_.max_horizontal_speed_mps, "m/s");
+  if (mode.vertical == VerticalMode::kThrust && (sp.z < 0.0 || sp.z > 100.0))
+    out << (out.tellp() > 0 ? ", " : "") << "thrust " << sp.z << " % clamped to [0, 100]";
+  else if (mode.vertical == VerticalMode::kVelocity)
+    beyond("vertical speed", sp.z, config_.max_vertical_speed_mps, "m/s");
+  if (mode.yaw == YawMode::kRate)
+    beyond("yaw rate", sp.yaw, vehicle_.max_yaw_rate_rad_s, "rad/s");
+  return out.str();
 }
 
 bool M100Autopilot::streamActive(double now_s) const

@@ -43,29 +43,51 @@ std::array<std::uint8_t, JsEvent::kRecordSize> encodeJsEvent(const JsEvent& even
 
 void JsEventParser::feed(const std::uint8_t* data, std::size_t size, std::vector<JsEvent>* events)
 {
-  for (std::size_t i = 0; i < size; ++i)
+  pending_.insert(pending_.end(), data, data + size);
+  std::size_t pos = 0;
+  while (pending_.size() - pos >= JsEvent::kRecordSize)
   {
-    partial_[partial_size_++] = data[i];
-    if (partial_size_ < JsEvent::kRecordSize)
+    const JsEvent event = decodeRecord(&pending_[pos]);
+    const bool valid = isValid(event);
+    if (searching_ && !(valid && plausible(event)))
     {
+      ++pos;  // not a record boundary: try the next byte
       continue;
     }
-    partial_size_ = 0;
-    const JsEvent event = decodeRecord(partial_.data());
-    if (isValid(event))
-    {
-      events->push_back(event);
-    }
-    else
+    pos += JsEvent::kRecordSize;
+    if (!valid)
     {
       ++rejected_records_;
+      if (++invalid_run_ >= kResyncAfterInvalidRecords)
+      {
+        searching_ = true;
+        ++resyncs_;
+      }
+      continue;
     }
+    searching_ = false;
+    invalid_run_ = 0;
+    has_time_ = true;
+    last_time_ms_ = event.time_ms;
+    events->push_back(event);
   }
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(pos));
+}
+
+bool JsEventParser::plausible(const JsEvent& event) const
+{
+  // The kernel's time is in ms and wraps at 2^32: compare modulo.
+  const std::uint32_t ahead = event.time_ms - last_time_ms_;
+  const std::uint32_t behind = last_time_ms_ - event.time_ms;
+  return !has_time_ || ahead <= kResyncMaxTimeJumpMs || behind <= kResyncMaxTimeJumpMs;
 }
 
 void JsEventParser::reset()
 {
-  partial_size_ = 0;
+  pending_.clear();
+  searching_ = false;
+  invalid_run_ = 0;
+  has_time_ = false;
 }
 
 }  // namespace teleop

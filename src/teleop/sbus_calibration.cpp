@@ -13,6 +13,11 @@ double ChannelCalibration::normalize(std::uint16_t raw) const
   return std::clamp(offset / half_range, -1.0, 1.0);
 }
 
+bool ChannelCalibration::plausible(std::uint16_t raw, double margin) const
+{
+  return raw >= min - margin * (centre - min) && raw <= max + margin * (max - centre);
+}
+
 std::string validate(const ChannelCalibration& calibration)
 {
   if (!(calibration.min < calibration.centre && calibration.centre < calibration.max))

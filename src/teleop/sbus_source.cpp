@@ -39,12 +39,36 @@ void SbusSource::applyBytes(const std::uint8_t* data, std::size_t size, double n
 {
   std::vector<SbusFrame> frames;
   decoder_.feed(data, size, now_s, &frames);
-  if (!frames.empty())
+  for (const SbusFrame& frame : frames)
   {
-    last_frame_ = frames.back();
+    // An invalid frame is not applied: if no valid one follows, the link goes silent and is
+    // declared lost like any other silence.
+    if (!plausible(frame))
+    {
+      ++out_of_calibration_frames_;
+      continue;
+    }
+    last_frame_ = frame;
     frame_since_open_ = true;
     last_frame_s_ = now_s;
   }
+}
+
+bool SbusSource::plausible(const SbusFrame& frame) const
+{
+  // A receiver in failsafe sends its failsafe values: the flag is what counts.
+  if (frame.failsafe)
+    return true;
+  std::vector<int> bound(config_.stick_channels.begin(), config_.stick_channels.end());
+  bound.insert(bound.end(), {config_.enable_channel, config_.orientation_mode_channel,
+                             config_.stick_mapping_channel});
+  for (const int channel : bound)
+  {
+    if (channel > 0 && !config_.calibration.channels[channel - 1].plausible(
+                           frame.channels[channel - 1], config_.calibration_margin))
+      return false;
+  }
+  return true;
 }
 
 bool SbusSource::switchOn(int channel) const
@@ -85,7 +109,8 @@ LinkHealth SbusSource::health(double now_s) const
   health.values = {{"device", stream_.path()},
                    {"frames", std::to_string(stats.frames)},
                    {"discarded_bytes", std::to_string(stats.discarded_bytes)},
-                   {"truncated_frames", std::to_string(stats.truncated_frames)}};
+                   {"truncated_frames", std::to_string(stats.truncated_frames)},
+                   {"out_of_calibration_frames", std::to_string(out_of_calibration_frames_)}};
   if (frame_since_open_)
   {
     // For calibration: the raw values, read with the sticks at their ends and centre.

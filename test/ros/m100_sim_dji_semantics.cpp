@@ -1,12 +1,17 @@
 // Checks the running m100_sim against the DJI semantics the on-board stack relies on
 // (issue 3, section 3): take-off works without authority, setpoints without authority are
 // ignored, the flag decides the mode, an unsupported mode is refused with a log line, a
-// stopped stream levels the vehicle and nobody holds its position. The tests run in order on
+// stopped stream levels the vehicle and nobody holds its position; setpoints from a node that
+// does not hold the authority are refused, /dji_sdk/velocity and /dji_sdk/local_position come
+// at 50 Hz, clamped setpoints are logged and counted. The tests run in order on
 // one simulated flight. Time is sim time (/clock from m100_sim).
 #include "surface_teleop/DroneTaskControl.h"
 #include "surface_teleop/SDKControlAuthority.h"
 
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/QuaternionStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
@@ -16,6 +21,7 @@
 #include <tf2/LinearMath/Matrix3x3.h>
 #include <tf2/LinearMath/Quaternion.h>
 
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -32,6 +38,10 @@ public:
     odom_sub_ = nh_.subscribe("/sim/ground_truth/odometry", 10, &SimProbe::onOdometry, this);
     status_sub_ = nh_.subscribe("/dji_sdk/flight_status", 10, &SimProbe::onStatus, this);
     rosout_sub_ = nh_.subscribe("/rosout", 100, &SimProbe::onLog, this);
+    velocity_sub_ = nh_.subscribe("/dji_sdk/velocity", 100, &SimProbe::onVelocity, this);
+    local_position_sub_ =
+        nh_.subscribe("/dji_sdk/local_position", 100, &SimProbe::onLocalPosition, this);
+    sim_status_sub_ = nh_.subscribe("/m100_sim/status", 10, &SimProbe::onSimStatus, this);
     authority_ =
         nh_.serviceClient<surface_teleop::SDKControlAuthority>("/dji_sdk/sdk_control_authority");
     task_ = nh_.serviceClient<surface_teleop::DroneTaskControl>("/dji_sdk/drone_task_control");
@@ -128,9 +138,58 @@ public:
     return statuses_;
   }
 
+  // A value of m100_sim's ~status (-1 when not received).
+  long simStatusValue(const std::string& key) const
+  {
+    if (sim_status_.status.empty())
+      return -1;
+    for (const auto& entry : sim_status_.status.front().values)
+      if (entry.key == key)
+        return std::stol(entry.value);
+    return -1;
+  }
+  std::string authorityHolder() const
+  {
+    return sim_status_.status.empty() ? "" : sim_status_.status.front().values.front().value;
+  }
+  int velocityCount() const
+  {
+    return velocities_;
+  }
+  int localPositionCount() const
+  {
+    return local_positions_;
+  }
+  const geometry_msgs::Vector3Stamped& velocity() const
+  {
+    return velocity_;
+  }
+  const geometry_msgs::PointStamped& localPosition() const
+  {
+    return local_position_;
+  }
+  const nav_msgs::Odometry& groundTruth() const
+  {
+    return odom_;
+  }
+
   ros::NodeHandle nh_;
 
 private:
+  void onVelocity(const geometry_msgs::Vector3Stamped::ConstPtr& msg)
+  {
+    velocity_ = *msg;
+    ++velocities_;
+  }
+  void onLocalPosition(const geometry_msgs::PointStamped::ConstPtr& msg)
+  {
+    local_position_ = *msg;
+    ++local_positions_;
+  }
+  void onSimStatus(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg)
+  {
+    sim_status_ = *msg;
+  }
   void onAttitude(const geometry_msgs::QuaternionStamped::ConstPtr& msg)
   {
     tf2::Quaternion q(msg->quaternion.x, msg->quaternion.y, msg->quaternion.z, msg->quaternion.w);
@@ -155,7 +214,12 @@ private:
   }
 
   ros::Publisher setpoint_pub_;
-  ros::Subscriber attitude_sub_, odom_sub_, status_sub_, rosout_sub_;
+  ros::Subscriber attitude_sub_, odom_sub_, status_sub_, rosout_sub_, velocity_sub_,
+      local_position_sub_, sim_status_sub_;
+  geometry_msgs::Vector3Stamped velocity_;
+  geometry_msgs::PointStamped local_position_;
+  diagnostic_msgs::DiagnosticArray sim_status_;
+  int velocities_ = 0, local_positions_ = 0;
   ros::ServiceClient authority_, task_;
   nav_msgs::Odometry odom_;
   double roll_ = 0.0, pitch_ = 0.0;
@@ -229,6 +293,41 @@ TEST(M100SimDjiSemantics, StoppedStreamLevelsTheVehicleNobodyHoldsItsPosition)
   EXPECT_NEAR(probe->climbRate(), 0.0, 0.2);
   EXPECT_GT(probe->horizontalSpeed(), 0.5);
   EXPECT_EQ(probe->status(), 3);
+}
+
+TEST(M100SimDjiSemantics, SetpointsFromANodeWithoutTheAuthorityAreRefusedAndCounted)
+{
+  // The intruder of the launch file has streamed a 0.3 rad roll throughout; the attitudes of
+  // the tests above show that none was flown once this node held the authority.
+  ASSERT_TRUE(
+      probe->waitFor([] { return probe->simStatusValue("setpoints_from_others") > 25; }, 3.0));
+  EXPECT_EQ(probe->authorityHolder(), "/m100_sim_dji_semantics");
+  EXPECT_TRUE(probe->hasLogContaining("/intruder refused", "held by /m100_sim_dji_semantics"));
+  EXPECT_NEAR(probe->roll(), 0.0, 0.03);
+}
+
+TEST(M100SimDjiSemantics, VelocityAndLocalPositionAtFiftyHertzFollowTheVehicle)
+{
+  const int velocities = probe->velocityCount(), positions = probe->localPositionCount();
+  probe->stream(0.0, 0.0, 0.5, 0.0, kAngleVerticalVelocityYawRate, 2.0);
+  EXPECT_NEAR(probe->velocityCount() - velocities, 100, 10);
+  EXPECT_NEAR(probe->localPositionCount() - positions, 100, 10);
+  // ENU, from the take-off point (the simulator starts at the map origin with base_link on
+  // its skids): the climb shows on z, at the commanded rate.
+  EXPECT_EQ(probe->velocity().header.frame_id, "ground_ENU");
+  EXPECT_NEAR(probe->velocity().vector.z, 0.5, 0.15);
+  EXPECT_NEAR(probe->localPosition().point.z, probe->height() - 0.148, 0.05);
+  EXPECT_NEAR(std::hypot(probe->velocity().vector.x, probe->velocity().vector.y),
+              probe->horizontalSpeed(), 0.1);
+}
+
+TEST(M100SimDjiSemantics, SetpointsBeyondTheLimitsAreClampedLoggedAndCounted)
+{
+  const long before = probe->simStatusValue("setpoints_clamped");
+  probe->stream(3.0, 0.0, 40.0, 0.0, kControllerFlag, 0.1);
+  probe->stream(0.0, 0.0, 0.0, 0.0, kAngleVerticalVelocityYawRate, 1.5);
+  EXPECT_TRUE(probe->hasLogContaining("beyond the M100's limits", "roll 3 rad clamped"));
+  EXPECT_GE(probe->simStatusValue("setpoints_clamped"), before + 3);
 }
 
 int main(int argc, char** argv)

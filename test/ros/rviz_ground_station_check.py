@@ -110,8 +110,11 @@ class RvizGroundStation(unittest.TestCase):
                    ROSCONSOLE_STDOUT_LINE_BUFFERED="1")
         self.rviz_log_path = os.path.join(self.workdir, "rviz.log")
         log = open(self.rviz_log_path, "w")
+        # The panel signs its actions with key 2 of the key file sim.launch created.
+        auth = ["_auth/key_file:=" + rospy.get_param("/command_link/key_file"), "_auth/key_id:=2"]
         self.rviz = subprocess.Popen(
-            ["rosrun", "rviz", "rviz", "-d", self.config, "__name:=" + RVIZ_NODE.lstrip("/")],
+            ["rosrun", "rviz", "rviz", "-d", self.config, "__name:=" + RVIZ_NODE.lstrip("/")]
+            + auth,
             env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         log.close()
 

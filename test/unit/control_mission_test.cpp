@@ -487,6 +487,29 @@ TEST(CommandGuard, ClockStepOfPlusOrMinusOneHourRecoversWithinOneSecond)
   }
 }
 
+TEST(CommandGuard, TwoSendersWithTheirOwnClocksAndSequencesAreBothAccepted)
+{
+  // The ground station and a second operator station (another key) an hour apart.
+  CommandGuard guard;
+  HonestSender ground, other;
+  other.offset_s = ground.offset_s + 3600.0;
+  other.sequence = 5000;
+  double arrival = 0.0;
+  std::string reason;
+  for (int k = 0; k < 200; ++k)
+  {
+    OperatorCommand a = ground.next(0.02 * k, &arrival);
+    a.sender = 1;
+    EXPECT_TRUE(guard.accept(a, arrival, &reason)) << reason;
+    OperatorCommand b = other.next(0.02 * k + 0.01, &arrival);
+    b.sender = 4;
+    EXPECT_TRUE(guard.accept(b, arrival, &reason)) << reason;
+  }
+  EXPECT_EQ(guard.rejectedCount(), 0u);
+  EXPECT_TRUE(guard.stampPlausible(1, ground.offset_s + 4.0, 4.01, 2.0, &reason));
+  EXPECT_FALSE(guard.stampPlausible(1, other.offset_s + 4.0, 4.01, 2.0, &reason));
+}
+
 TEST(ControllerConfig, InvalidConfigIsRefusedNamingTheField)
 {
   ControllerConfig c;

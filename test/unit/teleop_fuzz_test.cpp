@@ -158,7 +158,7 @@ TEST(SbusFuzz, FramesBetweenGarbageAreAllRecoveredWhenGapsSeparateThem)
   }
 }
 
-TEST(JsFuzz, RandomBytesOnlyEverYieldValidRecordsAtRecordBoundaries)
+TEST(JsFuzz, RandomBytesOnlyEverYieldValidRecordsMadeOfTheStreamsBytes)
 {
   std::mt19937 rng(5);
   std::uniform_int_distribution<std::size_t> chunk(1, 40);
@@ -184,7 +184,8 @@ TEST(JsFuzz, RandomBytesOnlyEverYieldValidRecordsAtRecordBoundaries)
       events.insert(events.end(), chunk_events.begin(), chunk_events.end());
       offset += size;
     }
-    // Every event is exactly one of the 8-byte records, in order, and a valid one.
+    // Every event is a valid record made of 8 consecutive bytes of the stream, in order and
+    // without overlap (after stray bytes the parser searches byte by byte for a boundary).
     std::size_t record = 0;
     for (const JsEvent& event : events)
     {
@@ -194,9 +195,9 @@ TEST(JsFuzz, RandomBytesOnlyEverYieldValidRecordsAtRecordBoundaries)
       while (record + JsEvent::kRecordSize <= stream.size() &&
              !std::equal(bytes.begin(), bytes.end(), stream.begin() + record))
       {
-        record += JsEvent::kRecordSize;
+        ++record;
       }
-      ASSERT_LE(record + JsEvent::kRecordSize, stream.size()) << "event not at a record boundary";
+      ASSERT_LE(record + JsEvent::kRecordSize, stream.size()) << "event not made of stream bytes";
       record += JsEvent::kRecordSize;
     }
     events_found += events.size();

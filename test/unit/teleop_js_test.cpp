@@ -117,6 +117,40 @@ TEST(JsEventParser, ResetDropsAPartialRecordOfTheOldStream)
   EXPECT_EQ(events[0].value, 2000);
 }
 
+TEST(JsEventParser, StrayBytesAreResynchronisedInsteadOfMisreadingEverythingAfter)
+{
+  // Given a stream of axis moves 10 ms apart, with 3 stray bytes after the sixth record ...
+  std::vector<JsEvent> sent;
+  for (int k = 0; k < 60; ++k)
+  {
+    JsEvent e = axis(static_cast<std::uint8_t>(k % 6), static_cast<std::int16_t>(100 * k));
+    e.time_ms = 5000 + 10 * k;
+    sent.push_back(e);
+  }
+  std::vector<std::uint8_t> bytes = bytesOf(sent);
+  bytes.insert(bytes.begin() + 6 * JsEvent::kRecordSize, {0x02, 0x81, 0x7f});
+
+  // ... fed in odd-sized reads,
+  JsEventParser parser;
+  std::vector<JsEvent> events;
+  for (std::size_t offset = 0; offset < bytes.size(); offset += 13)
+    parser.feed(&bytes[offset], std::min<std::size_t>(13, bytes.size() - offset), &events);
+
+  // then the parser finds the boundary again: only the records around the stray bytes are
+  // lost, every event it yields is one that was sent, and the link understands the rest.
+  EXPECT_EQ(parser.resyncs(), 1u);
+  EXPECT_FALSE(parser.searching());
+  EXPECT_GE(events.size(), sent.size() - JsEventParser::kResyncAfterInvalidRecords - 1);
+  std::size_t next = 0;
+  for (const JsEvent& e : events)
+  {
+    while (next < sent.size() && (sent[next].value != e.value || sent[next].time_ms != e.time_ms))
+      ++next;
+    ASSERT_LT(next, sent.size()) << "an event that was never sent: value " << e.value;
+  }
+  EXPECT_EQ(events.back().value, sent.back().value);
+}
+
 TEST(JoystickSource, AxesAreNormalizedAndReversedPerBinding)
 {
   JoystickSource source(testConfig());  // right x = axis 3, right y = axis 4 reversed

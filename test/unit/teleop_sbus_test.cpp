@@ -287,6 +287,54 @@ TEST(SbusSource, ChannelsBecomeSticksAndSwitches)
   EXPECT_EQ(input.stick_mapping, StickMappingId::kVerticalSurface);
 }
 
+std::string healthValue(const LinkHealth& health, const std::string& key)
+{
+  for (const auto& value : health.values)
+    if (value.first == key)
+      return value.second;
+  return "";
+}
+
+TEST(SbusSource, ValuesOutsideTheCalibrationAreInvalidFramesNotFullDeflection)
+{
+  SbusSource::Config config;
+  config.device.path = "/nonexistent/tty";
+  SbusSource source(config);
+  SbusFrame frame;
+  frame.channels.fill(992);
+  frame.channels[4] = 1811;  // enable switch on
+  double t = 0.0;
+  const auto feed = [&source, &t](const SbusFrame& f)
+  {
+    const auto bytes = encoded(f);
+    source.applyBytes(bytes.data(), bytes.size(), t);
+    t += kFramePeriodS;
+  };
+  feed(frame);
+  feed(frame);
+  ASSERT_TRUE(source.input().enable);
+
+  // Given corrupted values (the 11-bit extremes) on the aileron, with enable still on ...
+  for (const std::uint16_t corrupted : {std::uint16_t(2047), std::uint16_t(0)})
+  {
+    SbusFrame bad = frame;
+    bad.channels[0] = corrupted;
+    feed(bad);
+    feed(bad);
+    // ... they are not flown as a full deflection: the last valid frame stays, and ages.
+    EXPECT_DOUBLE_EQ(source.input().stick(StickAxis::kRightX), 0.0) << corrupted;
+  }
+  EXPECT_EQ(healthValue(source.health(t), "out_of_calibration_frames"), "4");
+  EXPECT_GE(source.health(t).input_age_s, 3.5 * kFramePeriodS);
+  // A stick a little past its calibrated end (a trim) is still a full deflection.
+  SbusFrame trimmed = frame;
+  trimmed.channels[0] = 1811 + 40;
+  feed(trimmed);
+  feed(trimmed);
+  EXPECT_DOUBLE_EQ(source.input().stick(StickAxis::kRightX), 1.0);
+  EXPECT_EQ(healthValue(source.health(t), "out_of_calibration_frames"), "4");
+}
+
 TEST(SbusSource, NoFrameYetMeansNotEnabled)
 {
   SbusSource::Config config;

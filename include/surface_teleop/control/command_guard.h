@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -32,6 +33,9 @@ struct OperatorCommand
   int stick_mapping = static_cast<int>(StickMapping::kVerticalSurface);
   bool enable = false;
   double stamp_s = 0.0;  // the sender's time stamp (0: unknown, the delay is not checked)
+  // Who sent it (the authenticated key id; 0 without authentication): each sender has its own
+  // sequence and its own clock, so each has its own order check and delay baseline.
+  std::uint32_t sender = 0;
 };
 
 struct CommandGuardConfig
@@ -86,34 +90,42 @@ public:
     return future_;
   }
 
-  // The sender's stamp against the baseline, for messages of the same sender on another
-  // channel (mission actions): true when no baseline exists yet, or when `stamp_s` is neither
-  // later than `max_late_s` nor earlier than max_future_s. Does not move the baseline.
-  bool stampPlausible(double stamp_s, double now_s, double max_late_s, std::string* reason) const;
+  // The stamp of another message of `sender` (a mission action) against that sender's
+  // baseline: true when it has none yet, or when `stamp_s` is neither later than `max_late_s`
+  // nor earlier than max_future_s. Does not move the baseline.
+  bool stampPlausible(std::uint32_t sender, double stamp_s, double now_s, double max_late_s,
+                      std::string* reason) const;
 
 private:
   CommandGuardConfig config_;
   OperatorCommand last_;
   bool has_last_ = false;
   double last_time_s_ = 0.0;
-  // Checks the stamp of a command that passed every other check; false and the reason when
-  // it is stale or from the future.
-  bool checkDelay(double stamp_s, double now_s, std::ostringstream* why);
-
-  std::uint32_t rejected_ = 0;
-  std::uint32_t stale_ = 0;
-  std::uint32_t future_ = 0;
-  // Baseline of (arrival - stamp): it follows the smallest delay of accepted commands and may
-  // creep up slowly so that clock drift is followed; a clock step moves it (see Config).
-  bool has_delay_baseline_ = false;
-  double delay_baseline_s_ = 0.0;
-  double delay_baseline_time_s_ = 0.0;
   struct Outlier
   {
     double delay_s;
     double arrival_s;
   };
-  std::deque<Outlier> outliers_;  // the consecutive refused commands since the last accepted
+  struct Sender
+  {
+    bool has_sequence = false;
+    std::uint32_t last_sequence = 0;
+    // Baseline of (arrival - stamp): it follows the smallest delay of accepted commands and
+    // may creep up slowly so that clock drift is followed; a clock step moves it (see Config).
+    bool has_baseline = false;
+    double baseline_s = 0.0;
+    double baseline_time_s = 0.0;
+    std::deque<Outlier> outliers;  // the consecutive refused commands since the last accepted
+  };
+
+  // Checks the stamp of a command that passed every other check; false and the reason when
+  // it is stale or from the future.
+  bool checkDelay(double stamp_s, double now_s, Sender* sender, std::ostringstream* why);
+
+  std::uint32_t rejected_ = 0;
+  std::uint32_t stale_ = 0;
+  std::uint32_t future_ = 0;
+  std::map<std::uint32_t, Sender> senders_;
 };
 
 }  // namespace control

@@ -11,6 +11,10 @@ namespace surface_teleop
 {
 namespace control
 {
+// DJI Matrice 100: its descent speed (4 m/s; ascent 5 m/s) bounds any speed along a surface,
+// since a tangential direction may be vertical.
+constexpr double kM100MaxDescentSpeedMps = 4.0;
+
 struct InputShapingConfig
 {
   double max_speed_mps = 0.5;        // v_max (paper Section IV)

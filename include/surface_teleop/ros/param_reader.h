@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include <memory>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,13 +27,16 @@ public:
 class ParamReader
 {
 public:
-  explicit ParamReader(const ros::NodeHandle& nh) : nh_(nh) {}
+  explicit ParamReader(const ros::NodeHandle& nh)
+    : nh_(nh), looked_up_(std::make_shared<std::set<std::string>>())
+  {
+  }
 
   // Fills `value` from `name` when set; throws ParameterError on a wrong type.
   template <typename T>
   void read(const std::string& name, T* value) const
   {
-    if (!nh_.hasParam(name))
+    if (!has(name))
       return;
     T read_value;
     if (!nh_.getParam(name, read_value))
@@ -45,7 +50,7 @@ public:
   template <typename T>
   void require(const std::string& name, T* value) const
   {
-    if (!nh_.hasParam(name))
+    if (!has(name))
       throw ParameterError("missing required parameter " + resolved(name));
     read(name, value);
   }
@@ -56,8 +61,15 @@ public:
   }
   bool has(const std::string& name) const
   {
+    looked_up_->insert(name);
     return nh_.hasParam(name);
   }
+
+  // The parameters of this namespace that nothing looked up (relative names): misspelled
+  // keys, or a string where a block was expected. Copies of a reader share what they saw.
+  std::vector<std::string> unusedParameters() const;
+  // Warns once per unused parameter, naming it: the node starts, but the user sees the typo.
+  void warnUnusedParameters() const;
   const ros::NodeHandle& nodeHandle() const
   {
     return nh_;
@@ -65,6 +77,7 @@ public:
 
 private:
   ros::NodeHandle nh_;
+  std::shared_ptr<std::set<std::string>> looked_up_;
 };
 
 }  // namespace ros_glue

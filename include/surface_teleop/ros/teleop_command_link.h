@@ -66,7 +66,7 @@ private:
 
 // Calls the controller's mission actions: through its authenticated service with auth on, its
 // plain services (Trigger, SetSurface) with auth off. For the operator panel and the cylinder
-// detector's Accept. Not thread-safe; blocking (use it off the GUI thread).
+// detector's Accept. Thread-safe (the signer serialises); blocking (use it off the GUI thread).
 class MissionActionClient
 {
 public:

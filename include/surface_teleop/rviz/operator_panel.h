@@ -7,6 +7,8 @@
 // thread through Qt's event queue, so the rviz window never freezes.
 #pragma once
 
+#include "surface_teleop/ros/teleop_command_link.h"
+
 #include <ros/ros.h>
 #include <rviz/panel.h>
 #include <surface_teleop/ControllerStatus.h>
@@ -41,7 +43,8 @@ private Q_SLOTS:
   void showStatusAge();
 
 private:
-  // The controller's mission services (std_srvs/Trigger), in the order of the buttons.
+  // The controller's mission actions (authenticated when auth/enabled), in the order of the
+  // buttons.
   enum Mission
   {
     kTakeoff = 0,
@@ -53,6 +56,7 @@ private:
 
   void subscribe();
   void onStatus(const ControllerStatus::ConstPtr& msg);
+  void makeActionClient();
   void callMission(Mission mission);
   void showAnswer(Mission mission, const QString& text, bool success);
   void fetchSurfaceParameters();
@@ -68,6 +72,7 @@ private:
   double status_timeout_s_ = 1.0;
 
   ros::NodeHandle nh_;
+  std::shared_ptr<ros_glue::MissionActionClient> actions_;  // null: auth/* parameters unusable
   ros::Subscriber status_sub_;
   ControllerStatus::ConstPtr last_status_;
   ros::WallTime last_status_time_;

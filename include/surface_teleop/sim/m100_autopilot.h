@@ -56,6 +56,8 @@ struct SetpointResult
 {
   SetpointOutcome outcome = SetpointOutcome::kAccepted;
   std::string reason;
+  // Accepted, but beyond the M100's limits: what was clamped, with the value (empty if none).
+  std::string clamped;
 };
 
 struct Ack
@@ -120,6 +122,11 @@ public:
   {
     return authority_;
   }
+  // Accepted setpoints that had a value beyond the M100's limits (clamped when flown).
+  std::uint64_t clampedCount() const
+  {
+    return clamped_count_;
+  }
   // True while setpoints are driving the vehicle (received recently, with authority).
   bool streamActive(double now_s) const;
   const Config& config() const
@@ -136,6 +143,8 @@ private:
     kLanding,
     kFinishingLanding
   };
+
+  std::string describeClamp(const GenericSetpoint& setpoint, const SetpointMode& mode) const;
 
   struct ActiveSetpoint
   {
@@ -170,6 +179,7 @@ private:
   bool have_setpoint_ = false;
   double last_setpoint_time_s_ = -1e9;
   bool authority_ = false;
+  std::uint64_t clamped_count_ = 0;
   bool armed_ = false;
   Phase phase_ = Phase::kIdle;
   double phase_start_s_ = 0.0;

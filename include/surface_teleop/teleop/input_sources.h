@@ -127,6 +127,9 @@ public:
     int orientation_mode_channel = 6;  // above the threshold: automatic
     int stick_mapping_channel = 0;     // above the threshold: tunnel
     double switch_threshold = 0.5;     // normalized; a 3-position switch reads -1 / 0 / +1
+    // A frame with a bound channel beyond its calibration by more than this fraction of the
+    // half range is invalid (dropped and counted): corrupted, not a full deflection.
+    double calibration_margin = 0.1;
     InitialModes initial;
   };
 
@@ -143,11 +146,14 @@ public:
 
 private:
   bool switchOn(int channel) const;
+  // Every bound channel within its calibration (see Config::calibration_margin).
+  bool plausible(const SbusFrame& frame) const;
 
   Config config_;
   DeviceStream stream_;
   SbusDecoder decoder_;
   SbusFrame last_frame_;
+  std::size_t out_of_calibration_frames_ = 0;
   bool frame_since_open_ = false;
   double last_frame_s_ = 0.0;
 };

@@ -49,25 +49,46 @@ std::array<std::uint8_t, JsEvent::kRecordSize> encodeJsEvent(const JsEvent& even
 class JsEventParser
 {
 public:
-  // Appends to `events` every complete record in `data` (plus any partial record kept from the
-  // previous call) that is structurally valid: type is BUTTON or AXIS, optionally with INIT,
-  // and a button value is 0 or 1. Invalid records are dropped and counted, never guessed at:
-  // the js stream has no framing, so a record boundary is only known from the read offsets.
+  // After this many invalid records in a row the stream is taken as out of step (stray or lost
+  // bytes: the js stream has no framing) and the parser searches byte by byte for the next
+  // record that is valid and whose time is within kResyncMaxTimeJumpMs of the last good one.
+  static constexpr std::size_t kResyncAfterInvalidRecords = 4;
+  static constexpr std::uint32_t kResyncMaxTimeJumpMs = 60000;
+
+  // Appends to `events` every complete record in `data` (plus any bytes kept from the previous
+  // call) that is structurally valid: type is BUTTON or AXIS, optionally with INIT, and a
+  // button value is 0 or 1. Invalid records are dropped and counted, never guessed at.
   void feed(const std::uint8_t* data, std::size_t size, std::vector<JsEvent>* events);
 
-  // Forgets a partial record; call when the device is reopened so that bytes of the old
-  // stream never join the new one.
+  // Forgets the bytes kept and the search; call when the device is reopened so that bytes of
+  // the old stream never join the new one.
   void reset();
 
   std::size_t rejectedRecords() const
   {
     return rejected_records_;
   }
+  // Times the stream was found out of step (each followed by a search).
+  std::size_t resyncs() const
+  {
+    return resyncs_;
+  }
+  // True while searching for the record boundary: nothing is understood meanwhile.
+  bool searching() const
+  {
+    return searching_;
+  }
 
 private:
-  std::array<std::uint8_t, JsEvent::kRecordSize> partial_{};
-  std::size_t partial_size_ = 0;
+  bool plausible(const JsEvent& event) const;
+
+  std::vector<std::uint8_t> pending_;
   std::size_t rejected_records_ = 0;
+  std::size_t invalid_run_ = 0;
+  std::size_t resyncs_ = 0;
+  bool searching_ = false;
+  bool has_time_ = false;
+  std::uint32_t last_time_ms_ = 0;
 };
 
 }  // namespace teleop

@@ -22,6 +22,9 @@ struct ChannelCalibration
   // Maps raw to [-1, 1], linearly on each side of the centre so that an off-centre trim does
   // not make one direction faster than the other; values beyond min/max are clamped.
   double normalize(std::uint16_t raw) const;
+  // False when `raw` lies beyond min or max by more than `margin` of that side's half range:
+  // not a stick at full deflection but a corrupted value (0, 2047).
+  bool plausible(std::uint16_t raw, double margin) const;
 };
 
 struct SbusCalibration
