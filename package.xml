@@ -30,6 +30,7 @@
   <depend>rviz</depend>
   <depend>roslib</depend>
   <depend>yaml-cpp</depend>
+  <depend>openssl</depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <test_depend>urdfdom</test_depend>
   <build_depend>qtbase5-dev</build_depend>

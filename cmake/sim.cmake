@@ -63,5 +63,5 @@ surface_teleop_node(ground_truth_localization SOURCES src/nodes/ground_truth_loc
                     LIBS surface_teleop_sim_ros)
 
 surface_teleop_rostest(m100_sim_dji_semantics SOURCES test/ros/m100_sim_dji_semantics.cpp
-                       DEPENDS m100_sim)
+                       LIBS surface_teleop_sim_ros DEPENDS m100_sim)
 surface_teleop_rostest(m100_sim_stereo SOURCES test/ros/m100_sim_stereo.cpp DEPENDS m100_sim)

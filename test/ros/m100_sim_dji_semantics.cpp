@@ -7,6 +7,7 @@
 // one simulated flight. Time is sim time (/clock from m100_sim).
 #include "surface_teleop/DroneTaskControl.h"
 #include "surface_teleop/SDKControlAuthority.h"
+#include "surface_teleop/ros/sim_params.h"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -328,6 +329,28 @@ TEST(M100SimDjiSemantics, SetpointsBeyondTheLimitsAreClampedLoggedAndCounted)
   probe->stream(0.0, 0.0, 0.0, 0.0, kAngleVerticalVelocityYawRate, 1.5);
   EXPECT_TRUE(probe->hasLogContaining("beyond the M100's limits", "roll 3 rad clamped"));
   EXPECT_GE(probe->simStatusValue("setpoints_clamped"), before + 3);
+}
+
+TEST(M100SimParameters, AnInvalidInitialPoseIsNamedAsTheParameterAndTyposAreFound)
+{
+  ros::NodeHandle ns("/m100_sim_parameters_scratch");
+  ns.setParam("initial_pose/x", std::nan(""));
+  ns.setParam("initial_pose/yaw_deg", 90.0);  // misspelled: the key is initial_pose/yaw
+  const surface_teleop::ros_glue::ParamReader params(ns);
+  try
+  {
+    surface_teleop::ros_glue::throwIfInvalid(
+        params, surface_teleop::sim::validate(surface_teleop::ros_glue::readM100SimConfig(params)));
+    ADD_FAILURE() << "a NaN initial pose was accepted";
+  }
+  catch (const surface_teleop::ros_glue::ParameterError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("/m100_sim_parameters_scratch/initial_pose/x"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(params.unusedParameters(), std::vector<std::string>{"initial_pose/yaw_deg"});
+  ros::param::del("/m100_sim_parameters_scratch");
 }
 
 int main(int argc, char** argv)

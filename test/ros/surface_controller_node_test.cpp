@@ -1,5 +1,6 @@
 // rostest: the surface_controller node, driven by synthetic odometry from a double integrator
 // that flies the setpoints it publishes. The checker also plays the autopilot's services.
+#include "surface_teleop/ros/controller_conversions.h"
 #include "surface_teleop/ros/teleop_command_link.h"
 
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 #include <surface_teleop/TeleopCommand.h>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <functional>
@@ -414,6 +416,48 @@ TEST(SurfaceControllerNode, LandingEndsIdle)
   harness->sendFlightStatus(1);  // ON_GROUND_STANDBY
   ASSERT_TRUE(harness->waitFor(
       [](const ControllerStatus& s) { return s.state == ControllerStatus::STATE_IDLE; }, 3.0));
+}
+
+// Parameter errors name the parameter the user wrote (issue 11 part 3), not a core field or a
+// malformed graph name; misspelled keys and a value in place of a block are reported.
+TEST(SurfaceControllerParameters, ErrorsNameTheParameterAndUnknownKeysAreFound)
+{
+  ros::NodeHandle ns("/controller_parameters_scratch");
+  const auto errorFor = [&ns](const std::string& name, double value)
+  {
+    ros::param::del("/controller_parameters_scratch");
+    ns.setParam(name, value);
+    try
+    {
+      surface_teleop::ros_glue::readControllerConfig(surface_teleop::ros_glue::ParamReader(ns));
+    }
+    catch (const surface_teleop::ros_glue::ParameterError& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  for (const auto& bad :
+       std::vector<std::pair<std::string, double>>{{"anticipation/lookahead_s", 5.0},
+                                                   {"anticipation/tunnel_junction_radius_m", -1.0},
+                                                   {"feedback/max_tilt_deg", 90.0},
+                                                   {"input/max_speed_mps", 100.0},
+                                                   {"mission/hold_capture_speed_mps", 50.0}})
+  {
+    const std::string error = errorFor(bad.first, bad.second);
+    EXPECT_NE(error.find("/controller_parameters_scratch/" + bad.first), std::string::npos)
+        << bad.first << ": " << error;
+  }
+  ros::param::del("/controller_parameters_scratch");
+  ns.setParam("feedback/kp_horizonal", 2.0);
+  ns.setParam("yaw", std::string("fast"));
+  ns.setParam("feedback/kp_horizontal", 2.0);
+  const surface_teleop::ros_glue::ParamReader params(ns);
+  surface_teleop::ros_glue::readControllerConfig(params);
+  std::vector<std::string> unused = params.unusedParameters();
+  std::sort(unused.begin(), unused.end());
+  EXPECT_EQ(unused, (std::vector<std::string>{"feedback/kp_horizonal", "yaw"}));
+  ros::param::del("/controller_parameters_scratch");
 }
 
 int main(int argc, char** argv)
