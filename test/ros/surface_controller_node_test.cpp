@@ -342,7 +342,7 @@ TEST(SurfaceControllerNode, OnlyAuthenticatedActionsAreServed)
   srv.request.action = Action::LAND;
   srv.request.stamp = ros::Time::now();
   srv.request.key_id = 4;
-  srv.request.counter = 1u << 40;
+  srv.request.counter = std::uint64_t{1} << 40;
   srv.request.tag.assign(32, 0);
   ASSERT_TRUE(ros::service::call("/surface_controller/authenticated_action", srv));
   EXPECT_FALSE(srv.response.success);
