@@ -136,12 +136,19 @@ inline void expectAllSafeFrom(const CommandRecorder& recorder, long from, std::s
   }
 }
 
-// The sequence goes up by exactly one per command: nothing dropped, nothing repeated.
+// The sequence goes up by exactly one per command: nothing dropped, nothing repeated. Each
+// command is signed (doc/command_link.md) with the ground station's key 1 and a counter that
+// also goes up by one.
 inline void expectSequenceIncreasesByOne(const std::vector<TeleopCommand>& commands)
 {
-  for (std::size_t i = 1; i < commands.size(); ++i)
+  for (std::size_t i = 0; i < commands.size(); ++i)
   {
+    ASSERT_EQ(commands[i].key_id, 1u) << "at command " << i;
+    ASSERT_EQ(commands[i].tag.size(), 32u) << "at command " << i;
+    if (i == 0)
+      continue;
     ASSERT_EQ(commands[i].sequence, commands[i - 1].sequence + 1) << "at command " << i;
+    ASSERT_EQ(commands[i].counter, commands[i - 1].counter + 1) << "at command " << i;
   }
 }
 
