@@ -153,6 +153,9 @@ M100SimNode::M100SimNode(const ros::NodeHandle& nh, const ros::NodeHandle& priva
   arm_srv_ = nh_.advertiseService("/dji_sdk/drone_arm_control", &M100SimNode::onArm, this);
   if (camera_config.enabled)
     stereo_camera_ = std::make_unique<SimStereoCamera>(nh_, camera_config, params);
+  // onboard.launch loads a scenario file for initial_pose: its scenario block is the scripted
+  // operator's.
+  params.ignore("scenario");
   params.warnUnusedParameters();
 
   wall_start_ = ros::WallTime::now();

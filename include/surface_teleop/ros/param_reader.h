@@ -65,6 +65,12 @@ public:
     return nh_.hasParam(name);
   }
 
+  // Declares `name` (a parameter or a block) as someone else's: never reported unused.
+  void ignore(const std::string& name) const
+  {
+    looked_up_->insert(name);
+  }
+
   // The parameters of this namespace that nothing looked up (relative names): misspelled
   // keys, or a string where a block was expected. Copies of a reader share what they saw.
   std::vector<std::string> unusedParameters() const;
