@@ -22,6 +22,8 @@
   <arg name="sim_config" default="$(find surface_teleop)/config/m100_sim.yaml"/>
   <arg name="controller_config" default="$(find surface_teleop)/config/controller.yaml"/>
   <arg name="scenario_file" default="$(find surface_teleop)/config/scenarios/$(arg scenario).yaml"/>
+  <arg name="initial_pose_file" default="$(eval scenario_file if scenario != 'none' else '')"
+       doc="YAML with initial_pose (the take-off pose); the scenario's by default"/>
   <arg name="auth" default="true" doc="authenticated command link (doc/command_link.md)"/>
   <arg name="key_file" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/surface_teleop/command_link.key')"
        doc="the pre-shared key file: created (mode 0600) when missing, one machine here"/>
@@ -40,7 +42,7 @@
     <arg name="controller_config" value="$(arg controller_config)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="perception" value="$(arg perception)"/>
-    <arg name="initial_pose_file" value="$(eval scenario_file if scenario != 'none' else '')"/>
+    <arg name="initial_pose_file" value="$(arg initial_pose_file)"/>
     <arg name="auth" value="$(arg auth)"/>
     <arg name="key_file" value="$(arg key_file)"/>
   </include>

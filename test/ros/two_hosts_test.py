@@ -176,7 +176,7 @@ def attacker_main():
             continue
         # Genuine commands old enough that the controller has surely taken them already.
         old = []
-        while pub.get_num_connections() < 2 or len(old) < 2 * ATTACK_EACH:
+        while pub.get_num_connections() < 1 or len(old) < 2 * ATTACK_EACH:
             time.sleep(0.1)
             old = [m for t, m in list(sniffed) if t < time.time() - 1.0][-2 * ATTACK_EACH:]
         sent = {}
