@@ -111,6 +111,14 @@ def operator_main(key_file, minutes, seed, out_path):
             elif behaviour == "release":
                 send("release", 0.4, 0.0, enable=False)
             rate.sleep()  # link_loss: nothing sent
+    # The intruder finishes its burst meanwhile (the soak says when): then the counts are final.
+    open(out_path + ".done", "w").close()
+    end = rospy.get_time() + 120.0
+    while not rospy.is_shutdown() and not os.path.exists(out_path + ".stop") and \
+            rospy.get_time() < end:
+        send("idle", enable=False)
+        rate.sleep()
+    rospy.sleep(1.0)
     s = status.get("last")
     with open(out_path, "w") as f:
         json.dump({"sent": sent, "status": {
@@ -160,22 +168,35 @@ def soak_surface(surface, minutes, out_dir, port, seed):
         while attacker.poll() is None and not stop.is_set():
             attacker.stdin.write("attack\n")
             attacker.stdin.flush()
-            line = attacker.stdout.readline()
-            if not line:
-                return
-            done = json.loads(line)
+            done = {}
+            while "attack_done" not in done:  # its other output lines are rospy's
+                line = attacker.stdout.readline()
+                if not line:
+                    return
+                try:
+                    done = json.loads(line)
+                except ValueError:
+                    continue
             forged["sent"] += sum(done["attack_done"].values())
             forged["actions"] += done["actions"]
             stop.wait(5.0)
 
     stop = threading.Event()
     summary_path = os.path.join(run_dir, "operator.json")
+    for marker in (summary_path + ".done", summary_path + ".stop"):
+        if os.path.exists(marker):
+            os.unlink(marker)
     operator = subprocess.Popen([sys.executable, os.path.abspath(__file__), "--operator", key,
                                  str(minutes), str(seed), summary_path], env=env,
                                 stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     attack_thread = threading.Thread(target=attack_loop, daemon=True)
     attack_thread.start()
     try:
+        while operator.poll() is None and not os.path.exists(summary_path + ".done"):
+            time.sleep(0.5)
+        stop.set()
+        attack_thread.join(60.0)
+        open(summary_path + ".stop", "w").close()
         operator.wait()
     finally:
         stop.set()
