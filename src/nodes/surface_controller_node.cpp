@@ -44,7 +44,10 @@ public:
                                   ros::TransportHints().tcpNoDelay());
     // TCP: roscpp does not re-establish a UDP link after a network outage (tested by
     // two_hosts.test); stale commands delivered after an outage are refused by the guard.
-    command_sub_ = nh_.subscribe("/teleop/command", 10, &SurfaceControllerNode::onCommand, this,
+    // A deep queue: every command, forged ones included, is verified and counted even when
+    // the machine stalls for a moment (a dropped message would be refused but not counted);
+    // commands that arrive late are the guard's to refuse.
+    command_sub_ = nh_.subscribe("/teleop/command", 200, &SurfaceControllerNode::onCommand, this,
                                  ros::TransportHints().tcpNoDelay());
     flight_status_sub_ =
         nh_.subscribe("/dji_sdk/flight_status", 10, &SurfaceControllerNode::onFlightStatus, this);

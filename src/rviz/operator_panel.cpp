@@ -106,6 +106,7 @@ OperatorPanel::OperatorPanel(QWidget* parent)
   localization_label_ = new QLabel("-");
   localization_label_->setWordWrap(true);
   rejected_label_ = new QLabel("-");
+  rejected_label_->setWordWrap(true);
   disturbance_label_ = new QLabel("-");
   link_form->addRow("Controller status:", status_age_label_);
   link_form->addRow("Operator link:", teleop_link_label_);
