@@ -4,6 +4,16 @@ namespace surface_teleop
 {
 namespace ros_glue
 {
+namespace
+{
+// "a/b/c" -> "a/b"; "a" -> "".
+std::string parentOf(const std::string& name)
+{
+  const std::size_t slash = name.find_last_of('/');
+  return slash == std::string::npos ? std::string() : name.substr(0, slash);
+}
+}  // namespace
+
 void ParamReader::read(const std::string& name, Eigen::Vector3d* value) const
 {
   if (!has(name))
@@ -26,10 +36,7 @@ std::vector<std::string> ParamReader::unusedParameters() const
     const std::string name = full.substr(prefix.size());
     // Used when it was looked up itself, or as a part of a block that was (a list, a dict).
     bool used = false;
-    for (std::string part = name; !used && !part.empty();
-         part = part.substr(0, part.find_last_of('/') == std::string::npos
-                                   ? 0
-                                   : part.find_last_of('/')))
+    for (std::string part = name; !used && !part.empty(); part = parentOf(part))
       used = looked_up_->count(part) != 0;
     if (!used)
       unused.push_back(name);
