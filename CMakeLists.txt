@@ -16,7 +16,7 @@ find_package(Eigen3 REQUIRED)
 add_message_files(FILES TeleopCommand.msg ControllerStatus.msg VoStatus.msg EstimatorStatus.msg
                   SurfaceCandidate.msg)
 add_service_files(FILES SetSurface.srv SDKControlAuthority.srv DroneTaskControl.srv
-                  DroneArmControl.srv AcceptCandidate.srv)
+                  DroneArmControl.srv AcceptCandidate.srv AuthenticatedAction.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(

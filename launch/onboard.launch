@@ -28,6 +28,10 @@
   <arg name="mapping" default="true"
        doc="tsdf_mapper on stereo_depth's disparity (needs perception): /map/mesh, ~save_map"/>
   <arg name="mapper_config" default="$(find surface_teleop)/config/tsdf_mapper.yaml"/>
+  <arg name="auth" default="true"
+       doc="authenticated command link (doc/command_link.md); false: anyone on the network commands"/>
+  <arg name="key_file" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/surface_teleop/command_link.key')"
+       doc="the pre-shared key file (mode 0600), the same as the ground station's: scripts/command_key"/>
 
   <group if="$(eval autopilot == 'sim')">
     <include file="$(find surface_teleop)/launch/m100_sim.launch">
@@ -71,5 +75,7 @@
         required="true">
     <rosparam command="load" file="$(arg controller_config)"/>
     <rosparam command="load" file="$(arg surface_file)"/>
+    <param name="auth/enabled" value="$(arg auth)"/>
+    <param name="auth/key_file" value="$(arg key_file)"/>
   </node>
 </launch>
