@@ -24,7 +24,7 @@ surface_teleop_ros_library(surface_teleop_detection_ros
   SOURCES src/ros/detection_cylinder_detector.cpp
   LIBS surface_teleop_ros surface_teleop_detection)
 surface_teleop_node(cylinder_detector SOURCES src/nodes/cylinder_detector_node.cpp
-                    LIBS surface_teleop_detection_ros)
+                    LIBS surface_teleop_detection_ros surface_teleop_command_link_ros)
 
 # On the ground in the simulated warehouse (candidate, accuracy, Reject, Accept), and in a scene
 # without a pillar (no candidate).

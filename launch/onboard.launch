@@ -69,6 +69,10 @@
   <node if="$(eval str(perception).lower() == 'true' and str(detector).lower() == 'true')" pkg="surface_teleop" type="cylinder_detector"
         name="cylinder_detector" output="screen">
     <rosparam command="load" file="$(arg detector_config)"/>
+    <!-- Accept signs its set_surface with key 3 (doc/command_link.md). -->
+    <param name="auth/enabled" value="$(arg auth)"/>
+    <param name="auth/key_file" value="$(arg key_file)"/>
+    <param name="auth/key_id" value="3"/>
   </node>
 
   <node pkg="surface_teleop" type="surface_controller" name="surface_controller" output="screen"

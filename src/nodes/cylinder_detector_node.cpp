@@ -10,6 +10,7 @@
 #include "surface_teleop/detection/structure_detector.h"
 #include "surface_teleop/ros/detection_cylinder_detector.h"
 #include "surface_teleop/ros/param_reader.h"
+#include "surface_teleop/ros/teleop_command_link.h"
 
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -21,6 +22,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <cmath>
+#include <memory>
 
 namespace surface_teleop
 {
@@ -39,13 +41,13 @@ public:
         nh.subscribe(params_.controller_status_topic, 1, &CylinderDetectorNode::onStatus, this);
     accept_srv_ = pnh.advertiseService("accept", &CylinderDetectorNode::onAccept, this);
     reject_srv_ = pnh.advertiseService("reject", &CylinderDetectorNode::onReject, this);
-    set_surface_ = nh.serviceClient<SetSurface>(params_.set_surface_service);
+    controller_ = std::make_unique<ros_glue::MissionActionClient>(pnh, params_.controller_node);
     candidate_.header.frame_id = params_.map_frame;
     publish("waiting for " + std::to_string(params_.frames_to_accumulate) + " clouds on " +
             points_sub_.getTopic());
     ROS_INFO("cylinder_detector: %s mode, %d clouds of %s per detection; Accept sends to %s",
              params_.mode.c_str(), params_.frames_to_accumulate, points_sub_.getTopic().c_str(),
-             params_.set_surface_service.c_str());
+             params_.controller_node.c_str());
   }
 
 private:
@@ -148,18 +150,9 @@ private:
       res.message = error + ": nothing sent";
       return true;
     }
-    if (!set_surface_.waitForExistence(ros::Duration(params_.set_surface_timeout_s)))
-    {
-      res.message = set_surface_.getService() + " not available: nothing set";
-      return true;
-    }
-    if (!set_surface_.call(srv))
-    {
-      res.message = set_surface_.getService() + " call failed: nothing set";
-      return true;
-    }
-    res.success = srv.response.success;
-    res.message = set_surface_.getService() + ": " + srv.response.message;
+    std::string answer;
+    res.success = controller_->setSurface(srv.request, &answer, params_.set_surface_timeout_s);
+    res.message = params_.controller_node + ": " + answer;
     if (res.success)
     {
       accepted_ = true;
@@ -213,7 +206,7 @@ private:
   ros::Subscriber status_sub_;
   ros::ServiceServer accept_srv_;
   ros::ServiceServer reject_srv_;
-  ros::ServiceClient set_surface_;
+  std::unique_ptr<ros_glue::MissionActionClient> controller_;
   pcl::PointCloud<pcl::PointXYZ> cloud_M_;
   Eigen::Vector3d sensor_M_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d forward_M_ = Eigen::Vector3d::UnitX();

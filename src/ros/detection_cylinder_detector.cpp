@@ -114,7 +114,7 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   params.read("map_frame", &p.map_frame);
   params.read("points_topic", &p.points_topic);
   params.read("controller_status_topic", &p.controller_status_topic);
-  params.read("set_surface_service", &p.set_surface_service);
+  params.read("controller_node", &p.controller_node);
   params.read("set_surface_timeout_s", &p.set_surface_timeout_s);
   if (p.mode != "cylinder" && p.mode != "plane")
     throw ParameterError("parameter " + params.resolved("mode") + " ('" + p.mode +
@@ -132,7 +132,7 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   requirePositive(params, "set_surface_timeout_s", p.set_surface_timeout_s);
   requireNonEmpty(params, "map_frame", p.map_frame);
   requireNonEmpty(params, "points_topic", p.points_topic);
-  requireNonEmpty(params, "set_surface_service", p.set_surface_service);
+  requireNonEmpty(params, "controller_node", p.controller_node);
   readDetectorConfig(params, &p.detector);
   return p;
 }

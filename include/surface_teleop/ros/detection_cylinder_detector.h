@@ -32,7 +32,9 @@ struct CylinderDetectorParams
   std::string map_frame = "map";
   std::string points_topic = "/stereo/points";
   std::string controller_status_topic = "/surface_controller/status";
-  std::string set_surface_service = "/surface_controller/set_surface";
+  // The controller Accept sets the surface on: its authenticated action service with auth/*
+  // on (doc/command_link.md, key 3), its plain set_surface with auth off.
+  std::string controller_node = "/surface_controller";
   double set_surface_timeout_s = 2.0;
   detection::StructureDetector::Config detector;
 };
