@@ -37,7 +37,7 @@ stereo_patch_px: 9  # side of the ZNCC patch (odd)
 min_stereo_score: 0.8  # ZNCC of an accepted match
 # The best match's patch distance (1 - ZNCC) must be below this share of the second best
 # peak's: rejects the ambiguous matches of repetitive texture.
-stereo_uniqueness_ratio: 0.7
+stereo_uniqueness_ratio: 0.4
 max_stereo_row_error_px: 1.0  # |v_right - v_left| after refinement
 min_disparity_px: 2.0  # farther points (about 36 m) are not triangulated
 max_disparity_px: 110.0  # nearer than ~0.66 m: outside the rig's overlap

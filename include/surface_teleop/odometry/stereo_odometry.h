@@ -60,7 +60,7 @@ struct StereoOdometryConfig
   double min_stereo_score = 0.8;  // ZNCC of an accepted match
   // The best match's patch distance (1 - ZNCC) must be below this share of the second best
   // peak's: rejects the ambiguous matches of repetitive texture.
-  double stereo_uniqueness_ratio = 0.7;
+  double stereo_uniqueness_ratio = 0.4;
   double max_stereo_row_error_px = 1.0;  // |v_right - v_left| after refinement
   double min_disparity_px = 2.0;         // farther points (about 36 m) are not triangulated
   double max_disparity_px = 110.0;       // nearer than ~0.66 m: outside the rig's overlap
