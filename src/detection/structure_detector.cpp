@@ -199,6 +199,17 @@ Prepared prepare(const Cloud& cloud_M, const Eigen::Vector3d& sensor_M,
   return out;
 }
 
+// A result that carries what the preparation found (before any fit).
+DetectionResult resultOf(const Prepared& prepared)
+{
+  DetectionResult result;
+  result.input_points = prepared.input_points;
+  result.structure_points = prepared.structure->size();
+  result.floor_found = prepared.floor_found;
+  result.floor_z_m = prepared.floor_z_m;
+  return result;
+}
+
 std::vector<pcl::PointIndices> clustersOf(const Cloud::Ptr& cloud, double tolerance_m,
                                           int min_points)
 {
@@ -579,12 +590,8 @@ DetectionResult StructureDetector::detectPillar(const pcl::PointCloud<pcl::Point
                                                 const Eigen::Vector3d& forward_M) const
 {
   const Config& c = config_;
-  DetectionResult result;
   const Prepared prepared = prepare(cloud_M, sensor_M, c);
-  result.input_points = prepared.input_points;
-  result.structure_points = prepared.structure->size();
-  result.floor_found = prepared.floor_found;
-  result.floor_z_m = prepared.floor_z_m;
+  DetectionResult result = resultOf(prepared);
   if (!prepared.floor_found)
   {
     result.summary = "no pillar: no floor in view (" + std::to_string(result.input_points) +
@@ -673,12 +680,8 @@ DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::Point
                                                 const Eigen::Vector3d& forward_M) const
 {
   const Config& c = config_;
-  DetectionResult result;
   const Prepared prepared = prepare(cloud_M, sensor_M, c);
-  result.input_points = prepared.input_points;
-  result.structure_points = prepared.structure->size();
-  result.floor_found = prepared.floor_found;
-  result.floor_z_m = prepared.floor_z_m;
+  DetectionResult result = resultOf(prepared);
   const Eigen::Vector2d backward = -horizontalUnit(forward_M);
 
   // Vertical planes, the largest first; up to three are tried (a side wall or a rack in front
