@@ -9,6 +9,7 @@ surface_teleop_core_library(control SOURCES
   src/control/state_feedback.cpp
   src/control/yaw_controller.cpp
   src/control/command_guard.cpp
+  src/control/failsafe_monitor.cpp
   src/control/disturbance_observer.cpp
   src/control/surface_controller.cpp)
 
@@ -24,3 +25,5 @@ surface_teleop_unit_test(control_mission_test SOURCES test/unit/control_mission_
 
 surface_teleop_benchmark(controller SOURCES bench/controller_bench.cpp
                          LIBS surface_teleop_control benchmark::benchmark)
+surface_teleop_unit_test(control_failsafe_test SOURCES test/unit/control_failsafe_test.cpp
+                         LIBS surface_teleop_control)

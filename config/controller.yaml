@@ -2,7 +2,7 @@
 # (Section IV): v_max 0.5 m/s, omega_max 0.5 rad/s, d_act 0.2 m, k_rep 1.
 # Every key is documented in doc/surface_controller.md.
 frame_id: map
-odometry_timeout_s: 0.2      # no /state/odometry for this long: no setpoint, error logged
+odometry_timeout_s: 0.2      # no /state/odometry for this long: no setpoint, odometry failsafe
 marker_rate_hz: 5.0
 service_timeout_s: 2.0       # wait for the autopilot's services
 estimator_status_topic: /state_estimator/status  # health: DEGRADED holds, LOST lands
@@ -65,3 +65,11 @@ mission:
   zero_input_hold_delay_s: 0.5
   hold_capture_speed_mps: 0.1
   takeoff_timeout_s: 30.0
+  landing_clearance_m: 0.5     # back away along the surface's normal before the autopilot lands
+  landing_max_back_away_m: 3.0
+
+failsafe:                    # doc/surface_controller.md, "Failsafes"
+  link_lost_land_s: 30.0     # operator link lost: hold on the surface, land after this
+  odometry_lost_land_s: 3.0  # no odometry: attitude-level hold by the autopilot, land after this
+  battery_warn_percent: 30.0 # the operator is warned below this state of charge
+  battery_land_percent: 15.0 # the MAV lands below this

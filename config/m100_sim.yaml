@@ -81,6 +81,7 @@ battery:
   empty_voltage_v: 21.0
   hover_current_a: 16.0
   idle_current_a: 0.5
+  initial_charge_percent: 100.0  # charge at start (tests of the battery failsafe start low)
 
 # Simulated stereo camera (doc/m100_sim.md). Rendered only while someone subscribes
 # to the images; camera_info is published at rate_hz regardless.

@@ -5,7 +5,19 @@ uint8 STATE_TAKING_OFF = 1  # autopilot take-off task running
 uint8 STATE_HOLD = 2        # in the air, holding a fixed point (on or off the surface)
 uint8 STATE_APPROACH = 3    # flying onto the surface at bounded speed
 uint8 STATE_TELEOP = 4      # on-surface tele-operation (paper Section II)
-uint8 STATE_LANDING = 5     # autopilot landing task running
+uint8 STATE_LANDING = 5     # landing: backing away from the surface, then the autopilot's task
+                            # (landing_phase)
+
+uint8 LANDING_NONE = 0       # not landing
+uint8 LANDING_BACK_AWAY = 1  # flying away from the surface along its normal (setpoints sent)
+uint8 LANDING_HANDOVER = 2   # waiting for the autopilot to accept its landing task
+uint8 LANDING_AUTOPILOT = 3  # the autopilot's landing task runs (no setpoint)
+
+uint8 FAILSAFE_NONE = 0  # doc/surface_controller.md, "Failsafes"
+uint8 FAILSAFE_WARN = 1  # the operator is warned (battery below failsafe/battery_warn_percent)
+uint8 FAILSAFE_HOLD = 2  # tele-operation stopped: link lost (on the surface), no odometry
+                         # (attitude-level on the autopilot), localization DEGRADED
+uint8 FAILSAFE_LAND = 3  # a failsafe landed the MAV (kept until it is on the ground)
 
 uint8 SURFACE_NONE = 0
 uint8 SURFACE_CYLINDER = 1
@@ -48,3 +60,13 @@ bool odometry_ok             # /state/odometry arrived within odometry_timeout_s
 uint8 localization_health    # state estimator's health (EstimatorStatus HEALTH_*: 0 OK, 1 DEGRADED,
                              # 2 LOST); OK when no estimator reports (ground-truth localization)
 string localization_reason   # why it is not OK
+uint8 landing_phase          # LANDING_*
+uint8 failsafe               # FAILSAFE_*: the most severe failsafe action in force
+string failsafe_name
+string failsafe_reason       # every active trigger and its action ("" when none)
+bool failsafe_link_lost      # no valid command within guard/timeout_s, or the ground station's link lost
+bool failsafe_odometry_lost  # no odometry, or the localization DEGRADED or LOST
+bool failsafe_battery_low    # below failsafe/battery_warn_percent
+bool failsafe_battery_critical  # below failsafe/battery_land_percent
+float64 failsafe_land_in_s   # time left before a pending failsafe landing (s); -1: none pending
+float64 battery_percent      # state of charge (0-100 %); NaN: no /dji_sdk/battery_state heard

@@ -5,7 +5,9 @@
 #include "surface_teleop/ros/param_reader.h"
 #include "surface_teleop/ros/teleop_command_link.h"
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
+#include <sensor_msgs/BatteryState.h>
 #include <std_msgs/UInt8.h>
 #include <std_srvs/Trigger.h>
 #include <surface_teleop/DroneTaskControl.h>
@@ -54,6 +56,11 @@ public:
     // With ground-truth localization nobody publishes it: the health stays OK.
     estimator_status_sub_ =
         nh_.subscribe(estimator_status_topic_, 10, &SurfaceControllerNode::onEstimatorStatus, this);
+    // Failsafe inputs: the autopilot's battery, and the ground station's view of its device.
+    battery_sub_ =
+        nh_.subscribe("/dji_sdk/battery_state", 10, &SurfaceControllerNode::onBattery, this);
+    link_status_sub_ =
+        nh_.subscribe("/teleop/link_status", 10, &SurfaceControllerNode::onLinkStatus, this);
     authority_client_ = nh_.serviceClient<SDKControlAuthority>("/dji_sdk/sdk_control_authority");
     task_client_ = nh_.serviceClient<DroneTaskControl>("/dji_sdk/drone_task_control");
     // With authentication, the plain services are not offered at all: a `rosservice call` from
@@ -82,7 +89,7 @@ private:
     config_ = ros_glue::readControllerConfig(params);
     initial_surface_ = ros_glue::readSurfaceSpec(params, "surface");
     params.read("frame_id", &frame_id_);
-    params.read("odometry_timeout_s", &odometry_timeout_s_);
+    odometry_timeout_s_ = config_.odometry_timeout_s;
     params.read("marker_rate_hz", &marker_rate_hz_);
     params.read("service_timeout_s", &service_timeout_s_);
     params.read("estimator_status_topic", &estimator_status_topic_);
@@ -102,9 +109,6 @@ private:
     if (!(estimator_status_timeout_s_ > 0.0) || estimator_status_timeout_s_ > 10.0)
       throw ros_glue::ParameterError("parameter " + pnh_.resolveName("estimator_status_timeout_s") +
                                      " must be in (0, 10] s");
-    if (!(odometry_timeout_s_ > 0.0) || odometry_timeout_s_ > 5.0)
-      throw ros_glue::ParameterError("parameter " + pnh_.resolveName("odometry_timeout_s") +
-                                     " must be in (0, 5] s");
     if (!(marker_rate_hz_ > 0.0) || marker_rate_hz_ > 100.0)
       throw ros_glue::ParameterError("parameter " + pnh_.resolveName("marker_rate_hz") +
                                      " must be in (0, 100] Hz");
@@ -116,7 +120,8 @@ private:
   void onOdometry(const nav_msgs::Odometry& msg)
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    const control::VehicleState state = ros_glue::fromMessage(msg);
+    control::VehicleState state = ros_glue::fromMessage(msg);
+    state.received_s = ros::Time::now().toSec();  // maps the other inputs onto its stamps
     if (!state.position.allFinite() || !state.velocity.allFinite() || !std::isfinite(state.yaw_rad))
     {
       ROS_ERROR_THROTTLE(1.0, "surface_controller: non-finite odometry ignored");
@@ -305,13 +310,51 @@ private:
                               ? static_cast<control::LocalizationHealth>(msg.health)
                               : control::LocalizationHealth::kLost;
       controller_->onLocalizationHealth(health, msg.reason);
+      checkFailsafes(ros::Time::now());
     }
-    landIfLocalizationLost();
+    landIfWanted();
   }
 
-  // A LOST localization cannot hold the MAV on its surface any more: the autopilot's own
-  // landing (vertical, on its velocity aiding) is the safest thing left.
-  void landIfLocalizationLost()
+  // sensor_msgs/BatteryState's percentage is 0-1; a driver that publishes 0-100 (above 1) is
+  // read as percent. A NaN (unknown) keeps the last reading.
+  void onBattery(const sensor_msgs::BatteryState& msg)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double p = msg.percentage;
+    controller_->onBattery(p > 1.0 ? p : 100.0 * p);
+  }
+
+  // ground_station_joystick's diagnostics: ERROR (no device, the RC receiver's failsafe) is a
+  // lost operator link, whatever the commands still say (they carry enable = false).
+  void onLinkStatus(const diagnostic_msgs::DiagnosticArray& msg)
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const diagnostic_msgs::DiagnosticStatus& status : msg.status)
+      controller_->onGroundStationLink(status.level < diagnostic_msgs::DiagnosticStatus::ERROR,
+                                       status.message);
+  }
+
+  // The failsafes at `now`; each change of the action or of its triggers is logged once.
+  void checkFailsafes(const ros::Time& now)
+  {
+    const control::FailsafeStatus& f = controller_->checkFailsafes(now.toSec());
+    const int key = static_cast<int>(f.action) * 16 + f.link_lost * 8 + f.odometry_lost * 4 +
+                    f.battery_low * 2 + f.battery_critical;
+    if (key == last_failsafe_key_)
+      return;
+    last_failsafe_key_ = key;
+    if (f.action == control::FailsafeAction::kLand)
+      ROS_ERROR("surface_controller: failsafe %s", f.reason.c_str());
+    else if (f.action != control::FailsafeAction::kNone)
+      ROS_WARN("surface_controller: failsafe %s: %s", control::toString(f.action).c_str(),
+               f.reason.c_str());
+    else
+      ROS_INFO("surface_controller: no failsafe active");
+  }
+
+  // Once the controller has backed away (or has no pose to back away on), the autopilot's own
+  // landing (vertical, on its velocity aiding) takes over.
+  void landIfWanted()
   {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -319,13 +362,11 @@ private:
         return;
       landing_call_pending_ = true;
     }
-    ROS_ERROR("surface_controller: localization LOST (%s): landing",
-              controller_->localizationReason().c_str());
     std::string reason;
     const bool accepted = callTask(DroneTaskControl::Request::TASK_LAND, &reason);
     std::lock_guard<std::mutex> lock(mutex_);
     landing_call_pending_ = false;
-    if (accepted && controller_->canLand(&reason))
+    if (accepted && controller_->landingWanted())
       controller_->landingStarted();
     else if (!accepted)
       ROS_ERROR_THROTTLE(1.0, "surface_controller: landing refused: %s", reason.c_str());
@@ -335,8 +376,15 @@ private:
   // the vehicle (DJI's behaviour when the stream stops); the operator is told.
   void onWatchdog(const ros::TimerEvent&)
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const ros::Time now = ros::Time::now();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      watchdog(ros::Time::now());
+    }
+    landIfWanted();
+  }
+
+  void watchdog(const ros::Time& now)
+  {
     if (has_estimator_status_ &&
         (now - last_estimator_status_).toSec() > estimator_status_timeout_s_ &&
         controller_->localizationHealth() == control::LocalizationHealth::kOk)
@@ -346,6 +394,7 @@ private:
       controller_->onLocalizationHealth(control::LocalizationHealth::kDegraded,
                                         "no estimator status");
     }
+    checkFailsafes(now);
     if (has_state_ && (now - last_odometry_time_).toSec() <= odometry_timeout_s_)
       return;
     if (controller_->state() != control::MissionState::kIdle)
@@ -445,19 +494,9 @@ private:
 
   bool onLand(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res)
   {
-    std::string reason;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      res.success = controller_->canLand(&reason);
-    }
-    res.success = res.success && callTask(DroneTaskControl::Request::TASK_LAND, &reason);
+    // The autopilot's task is called once the MAV has backed away (landIfWanted()).
     std::lock_guard<std::mutex> lock(mutex_);
-    if (res.success && controller_->canLand(&reason))
-    {
-      controller_->landingStarted();
-      reason = "landing";
-    }
-    res.message = reason;
+    res.success = controller_->requestLanding("land requested", &res.message);
     return true;
   }
 
@@ -474,6 +513,7 @@ private:
   bool has_estimator_status_ = false;
   ros::Time last_estimator_status_;
   bool landing_call_pending_ = false;
+  int last_failsafe_key_ = 0;
   ros_glue::CommandLinkParams link_;
   // Commands and actions: one verifier each (the same keys), so that each counts its own.
   std::unique_ptr<teleop::Verifier> verifier_;  // null: auth/enabled false
@@ -492,6 +532,7 @@ private:
 
   ros::Publisher setpoint_pub_, status_pub_, marker_pub_;
   ros::Subscriber odometry_sub_, command_sub_, flight_status_sub_, estimator_status_sub_;
+  ros::Subscriber battery_sub_, link_status_sub_;
   ros::ServiceClient authority_client_, task_client_;
   std::vector<ros::ServiceServer> services_;
   ros::Timer watchdog_;

@@ -123,6 +123,13 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("mission/zero_input_hold_delay_s", &c.mission.zero_input_hold_delay_s);
   p.read("mission/hold_capture_speed_mps", &c.mission.hold_capture_speed_mps);
   p.read("mission/takeoff_timeout_s", &c.mission.takeoff_timeout_s);
+  p.read("mission/landing_clearance_m", &c.mission.landing_clearance_m);
+  p.read("mission/landing_max_back_away_m", &c.mission.landing_max_back_away_m);
+  p.read("failsafe/link_lost_land_s", &c.failsafe.link_lost_land_s);
+  p.read("failsafe/odometry_lost_land_s", &c.failsafe.odometry_lost_land_s);
+  p.read("failsafe/battery_warn_percent", &c.failsafe.battery_warn_percent);
+  p.read("failsafe/battery_land_percent", &c.failsafe.battery_land_percent);
+  p.read("odometry_timeout_s", &c.odometry_timeout_s);
   p.read("disturbance/enabled", &c.disturbance.enabled);
   p.read("disturbance/bandwidth_radps", &c.disturbance.bandwidth_radps);
   p.read("disturbance/max_estimate_mps2", &c.disturbance.max_estimate_mps2);
@@ -300,6 +307,17 @@ ControllerStatus toStatus(const control::ControlOutput& o, const control::Surfac
   s.odometry_ok = odometry_ok;
   s.localization_health = static_cast<std::uint8_t>(c.localizationHealth());
   s.localization_reason = c.localizationReason();
+  s.landing_phase = static_cast<std::uint8_t>(o.landing_phase);
+  const control::FailsafeStatus& f = c.failsafe();
+  s.failsafe = static_cast<std::uint8_t>(f.action);
+  s.failsafe_name = control::toString(f.action);
+  s.failsafe_reason = f.reason;
+  s.failsafe_link_lost = f.link_lost;
+  s.failsafe_odometry_lost = f.odometry_lost;
+  s.failsafe_battery_low = f.battery_low;
+  s.failsafe_battery_critical = f.battery_critical;
+  s.failsafe_land_in_s = f.land_in_s;
+  s.battery_percent = f.battery_percent;
   return s;
 }
 

@@ -4,6 +4,8 @@
 
 #include <geometry_msgs/TransformStamped.h>
 
+#include <cmath>
+
 namespace surface_teleop
 {
 namespace ros_glue
@@ -22,8 +24,23 @@ GroundTruthLocalization::GroundTruthLocalization(const ros::NodeHandle& nh,
   ground_truth_sub_ =
       nh_.subscribe("/sim/ground_truth/odometry", 10, &GroundTruthLocalization::onGroundTruth, this,
                     ros::TransportHints().tcpNoDelay());
+  blackout_sub_ =
+      nh_.subscribe("/sim/odometry_blackout", 1, &GroundTruthLocalization::onBlackout, this);
   ROS_INFO("ground_truth_localization: %.3f m position noise, %.3f s latency",
            config_.position_noise_m, config_.latency_s);
+}
+
+void GroundTruthLocalization::onBlackout(const std_msgs::Float64& msg)
+{
+  if (!std::isfinite(msg.data) || msg.data < 0.0 || msg.data > 600.0)
+  {
+    ROS_ERROR("ground_truth_localization: odometry blackout of %f s refused (must be in [0, 600])",
+              msg.data);
+    return;
+  }
+  blackout_from_s_ = ros::Time::now().toSec();
+  blackout_until_s_ = blackout_from_s_ + msg.data;
+  ROS_WARN("ground_truth_localization: no odometry for %.2f s", msg.data);
 }
 
 void GroundTruthLocalization::onGroundTruth(const nav_msgs::Odometry::ConstPtr& msg)
@@ -42,6 +59,8 @@ void GroundTruthLocalization::onGroundTruth(const nav_msgs::Odometry::ConstPtr& 
 
   for (const sim::OdometrySample& out : model_->popReady(truth.stamp_s))
   {
+    if (out.stamp_s >= blackout_from_s_ && out.stamp_s < blackout_until_s_)
+      continue;
     nav_msgs::Odometry odom;
     odom.header.stamp = ros::Time(out.stamp_s);  // when it was true, not when it arrives
     odom.header.frame_id = msg->header.frame_id;

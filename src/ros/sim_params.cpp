@@ -90,6 +90,7 @@ sim::M100Sim::Config readM100SimConfig(const ParamReader& p)
   p.read("battery/empty_voltage_v", &c.battery.empty_voltage_v);
   p.read("battery/hover_current_a", &c.battery.hover_current_a);
   p.read("battery/idle_current_a", &c.battery.idle_current_a);
+  p.read("battery/initial_charge_percent", &c.battery.initial_charge_percent);
   return c;
 }
 

@@ -16,6 +16,7 @@
 #include <QTimer>
 #include <QVBoxLayout>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <thread>
@@ -111,6 +112,11 @@ OperatorPanel::OperatorPanel(QWidget* parent)
   rejected_label_ = new QLabel("-");
   rejected_label_->setWordWrap(true);
   disturbance_label_ = new QLabel("-");
+  failsafe_label_ = new QLabel("-");
+  failsafe_label_->setWordWrap(true);
+  battery_label_ = new QLabel("-");
+  link_form->addRow("Failsafe:", failsafe_label_);
+  link_form->addRow("Battery:", battery_label_);
   link_form->addRow("Controller status:", status_age_label_);
   link_form->addRow("Operator link:", teleop_link_label_);
   link_form->addRow("Odometry:", odometry_label_);
@@ -281,6 +287,18 @@ void OperatorPanel::onStatus(const ControllerStatus::ConstPtr& msg)
       localization_label_->setText(coloured("LOST: landing", "red") +
                                    (reason.isEmpty() ? "" : " (" + reason.toHtmlEscaped() + ")"));
   }
+  // The failsafe in force and why: the operator sees a landing coming (and its countdown).
+  static const char* const kFailsafeColours[] = {"green", "orange", "orange", "red"};
+  const QString failsafe_reason = QString::fromStdString(msg->failsafe_reason).toHtmlEscaped();
+  failsafe_label_->setText(coloured(QString::fromStdString(msg->failsafe_name),
+                                    kFailsafeColours[std::min<int>(msg->failsafe, 3)]) +
+                           (failsafe_reason.isEmpty() ? "" : ": " + failsafe_reason));
+  battery_label_->setText(std::isfinite(msg->battery_percent)
+                              ? coloured(QString("%1 %").arg(msg->battery_percent, 0, 'f', 0),
+                                         msg->failsafe_battery_critical ? "red"
+                                         : msg->failsafe_battery_low    ? "orange"
+                                                                        : "green")
+                              : QString("no /dji_sdk/battery_state"));
   rejected_label_->setText(
       QString("%1 (forged %2, replayed %3, unknown key %4, stale %5, future %6)%7")
           .arg(msg->commands_rejected)

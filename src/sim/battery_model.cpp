@@ -9,7 +9,8 @@ namespace surface_teleop
 {
 namespace sim
 {
-BatteryModel::BatteryModel(const Config& config) : config_(config), charge_ah_(config.capacity_ah)
+BatteryModel::BatteryModel(const Config& config)
+  : config_(config), charge_ah_(config.capacity_ah * config.initial_charge_percent / 100.0)
 {
 }
 
@@ -34,7 +35,8 @@ std::string validate(const BatteryModel::Config& c)
       .positive("empty_voltage_v", c.empty_voltage_v)
       .require(c.full_voltage_v > c.empty_voltage_v, "full_voltage_v must exceed empty_voltage_v")
       .nonNegative("hover_current_a", c.hover_current_a)
-      .nonNegative("idle_current_a", c.idle_current_a);
+      .nonNegative("idle_current_a", c.idle_current_a)
+      .inRange("initial_charge_percent", c.initial_charge_percent, 0.0, 100.0);
   return check.error();
 }
 

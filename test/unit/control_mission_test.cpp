@@ -641,3 +641,212 @@ TEST_F(MissionTest, GivenSmallCylinderAtFullSpeedThenAutomaticHeadingLagsUnder3D
   EXPECT_EQ(controller.state(), MissionState::kTeleop);
   EXPECT_LT(worst_deg, 3.0);
 }
+
+// Issue 10, 4.c: commands are timed on the odometry's clock. With odometry that arrives 100 ms
+// after its stamp, a command received at 1.1 s (node clock) is the state of 1.0 s (odometry
+// clock): it must time out 0.5 s later on that clock, not 0.6 s.
+TEST(ControllerClock, GivenOdometryLatencyThenTheGuardTimeoutIsNotStretched)
+{
+  SurfaceController controller;
+  std::string reason;
+  ASSERT_TRUE(controller.setSurface(cylinder(), &reason)) << reason;
+  const double latency_s = 0.1;
+  const double timeout_s = controller.config().guard.timeout_s;
+  VehicleState s;
+  s.position = Vector3d(7.0, 0.0, 1.2);
+  bool commanded = false;
+  double last_ok_s = -1.0;
+  for (int k = 0; k <= 300; ++k)
+  {
+    s.stamp_s = 0.01 * k;
+    s.received_s = s.stamp_s + latency_s;
+    if (!commanded && s.stamp_s >= 1.0 - 1e-9)
+    {
+      OperatorCommand c;
+      c.enable = true;
+      c.sequence = 1;
+      ASSERT_TRUE(controller.onOperatorCommand(c, s.received_s, &reason)) << reason;
+      commanded = true;
+    }
+    if (controller.update(s, 0.01).link_ok)
+      last_ok_s = s.stamp_s;
+  }
+  EXPECT_NEAR(last_ok_s, 1.0 + timeout_s, 0.011) << "the timeout stretched by the latency";
+  EXPECT_NEAR(controller.controlTime(2.0), 2.0 - latency_s, 1e-9);
+}
+
+// Issue 11 part 2: operator link lost -> hold on the surface, land after link_lost_land_s,
+// backing away from the surface first.
+TEST_F(MissionTest, GivenLinkLostInTeleopThenHoldOnTheSurfaceAndLandBackingAwayAfterTheTimeout)
+{
+  takeOffAndApproach();
+  OperatorCommand c;
+  c.enable = true;
+  c.v2_mps = 0.5;
+  for (int k = 0; k < 200; ++k)
+    ASSERT_EQ(tick(&c).state, MissionState::kTeleop);
+  const double lost_at_s = mav.s.stamp_s;
+  ControlOutput out;
+  while (controller.state() == MissionState::kTeleop)
+    out = tick();
+  EXPECT_LE(mav.s.stamp_s - lost_at_s, controller.config().guard.timeout_s + 0.02);
+  EXPECT_EQ(out.state, MissionState::kHold);
+  EXPECT_TRUE(out.on_surface);
+  EXPECT_EQ(controller.failsafe().action, FailsafeAction::kHold);
+  EXPECT_TRUE(controller.failsafe().link_lost);
+  double worst = 0.0;
+  while (controller.state() == MissionState::kHold)
+  {
+    tick();
+    worst = std::max(worst, controller.surface()->distance(mav.s.position));
+    ASSERT_LT(mav.s.stamp_s - lost_at_s, 40.0) << "no landing";
+  }
+  const double land_after_s = mav.s.stamp_s - lost_at_s - controller.config().guard.timeout_s;
+  EXPECT_NEAR(land_after_s, controller.config().failsafe.link_lost_land_s, 0.05);
+  EXPECT_LT(worst, 0.05);  // held on the surface meanwhile
+  ASSERT_EQ(controller.state(), MissionState::kLanding);
+  EXPECT_EQ(controller.failsafe().action, FailsafeAction::kLand);
+  EXPECT_NE(controller.failsafe().reason.find("operator link lost"), std::string::npos);
+  // It backs away from the pillar by the clearance, then hands over to the autopilot.
+  for (int k = 0; k < 3000 && !controller.landingWanted(); ++k)
+  {
+    out = tick();
+    EXPECT_TRUE(out.send_setpoint);
+  }
+  ASSERT_TRUE(controller.landingWanted());
+  EXPECT_NEAR(controller.surface()->distance(mav.s.position),
+              controller.config().mission.landing_clearance_m, 0.06);
+  controller.landingStarted();
+  EXPECT_FALSE(tick().send_setpoint);
+  controller.onFlightStatus(FlightStatus::kOnGroundStandby, mav.s.stamp_s);
+  EXPECT_EQ(controller.state(), MissionState::kIdle);
+  EXPECT_EQ(controller.failsafe().action, FailsafeAction::kNone);
+}
+
+TEST_F(MissionTest, GivenLinkBackBeforeTheLandThenTheOperatorFliesAgain)
+{
+  takeOffAndApproach();
+  OperatorCommand c;
+  c.enable = true;
+  c.v2_mps = 0.5;
+  for (int k = 0; k < 100; ++k)
+    tick(&c);
+  for (int k = 0; k < 1000; ++k)  // 10 s without commands
+    tick();
+  ASSERT_EQ(controller.state(), MissionState::kHold);
+  EXPECT_GT(controller.failsafe().land_in_s, 15.0);
+  tick(&c);
+  EXPECT_EQ(tick(&c).state, MissionState::kTeleop);
+  EXPECT_EQ(controller.failsafe().action, FailsafeAction::kNone);
+}
+
+// Odometry lost: no setpoint (the autopilot holds attitude-level), tele-operation stopped; back
+// within odometry_lost_land_s the operator flies again, later the autopilot lands.
+TEST_F(MissionTest, GivenOdometryLostThenTeleopStopsAndALongerLossLandsWithoutBackAway)
+{
+  takeOffAndApproach();
+  OperatorCommand c;
+  c.enable = true;
+  c.v2_mps = 0.5;
+  for (int k = 0; k < 200; ++k)
+    tick(&c);
+  const auto lose = [&](double duration_s)
+  {
+    const double until = mav.s.stamp_s + duration_s;
+    while (mav.s.stamp_s < until - 1e-9)
+    {
+      mav.s.stamp_s += 0.1;  // the node's watchdog, 10 Hz; the odometry clock maps it
+      controller.checkFailsafes(mav.s.stamp_s);
+    }
+  };
+  lose(1.0);
+  EXPECT_EQ(controller.state(), MissionState::kHold);
+  EXPECT_TRUE(controller.failsafe().odometry_lost);
+  EXPECT_EQ(controller.failsafe().action, FailsafeAction::kHold);
+  EXPECT_NE(controller.failsafe().reason.find("no odometry"), std::string::npos);
+  mav.s.position += Vector3d(0.0, 0.2, 0.0);  // drifted while the autopilot held it level
+  tick(&c);
+  const ControlOutput out = tick(&c);
+  EXPECT_EQ(out.state, MissionState::kTeleop);  // the operator flies again
+  EXPECT_EQ(controller.failsafe().action, FailsafeAction::kNone);
+
+  lose(controller.config().failsafe.odometry_lost_land_s);
+  EXPECT_EQ(controller.state(), MissionState::kLanding);
+  EXPECT_TRUE(controller.landingWanted());  // at once: there is no pose to back away on
+  EXPECT_FALSE(controller.failsafe().land_may_back_away);
+  EXPECT_FALSE(tick(&c).send_setpoint);  // odometry back: the landing goes on
+}
+
+TEST_F(MissionTest, GivenBatteryBelowTheLandLevelThenTheMavBacksAwayAndLands)
+{
+  takeOffAndApproach();
+  controller.onBattery(29.0);
+  tick();
+  EXPECT_EQ(controller.failsafe().action, FailsafeAction::kWarn);
+  EXPECT_EQ(controller.state(), MissionState::kHold);
+  controller.onBattery(14.0);
+  const ControlOutput out = tick();
+  EXPECT_EQ(out.state, MissionState::kLanding);
+  EXPECT_EQ(out.landing_phase, LandingPhase::kBackAway);
+  for (int k = 0; k < 3000 && !controller.landingWanted(); ++k)
+    tick();
+  EXPECT_TRUE(controller.landingWanted());
+  controller.landingStarted();
+  controller.onFlightStatus(FlightStatus::kOnGroundStandby, mav.s.stamp_s);
+  std::string reason;
+  EXPECT_FALSE(controller.canTakeoff(&reason));
+  EXPECT_NE(reason.find("battery"), std::string::npos) << reason;
+}
+
+// Issue 10, 1.e: beside a sloped plane (facing 30 deg upwards), a vertical descent from its
+// bottom edge passes 0.63 m behind the slope continued downwards. The landing backs away so
+// that neither it nor the descent comes closer than the clearance to that continued plane.
+TEST_F(MissionTest, GivenSlopedPlaneWhenLandingThenThePathNeverGoesBehindThePlaneContinuedDown)
+{
+  const double tilt = 30.0 * M_PI / 180.0;
+  SurfaceSpec plane;
+  plane.type = SurfaceType::kPlane;
+  plane.point = Vector3d(0.0, 0.0, 3.0);
+  plane.u1 = Vector3d::UnitX();
+  plane.u2 = Vector3d(0.0, std::sin(tilt), std::cos(tilt));  // up the slope, away from the MAV
+  plane.width1_m = 6.0;
+  plane.width2_m = 4.0;
+  std::string reason;
+  ASSERT_TRUE(controller.setSurface(plane, &reason)) << reason;
+  const Vector3d n = plane.u1.cross(plane.u2);  // towards the MAV, and up
+  const auto in_front = [&](const Vector3d& p) { return n.dot(p - plane.point); };
+  const Vector3d bottom_edge = plane.point - 0.5 * plane.width2_m * plane.u2;
+  ASSERT_LT(in_front(bottom_edge - Vector3d(0.0, 0.0, bottom_edge.z())), -0.6);
+
+  mav.s.position = Vector3d(0.0, -4.0, 0.0);
+  controller.takeoffStarted(mav.s.stamp_s);
+  tick();
+  mav.s.position.z() = 1.2;
+  controller.onFlightStatus(FlightStatus::kInAirStandby, mav.s.stamp_s);
+  tick();
+  ASSERT_TRUE(controller.requestEngage(&reason)) << reason;
+  for (int k = 0; k < 6000 && controller.state() != MissionState::kHold; ++k)
+    tick();
+  OperatorCommand down;
+  down.enable = true;
+  down.v3_mps = -0.5;  // onto the bottom edge
+  for (int k = 0; k < 1000; ++k)
+    tick(&down);
+  ASSERT_LT((mav.s.position - bottom_edge).norm(), 0.1);
+
+  ASSERT_TRUE(controller.requestLanding("test", &reason)) << reason;
+  double closest = in_front(mav.s.position);
+  for (int k = 0; k < 6000 && !controller.landingWanted(); ++k)
+  {
+    tick();
+    closest = std::min(closest, in_front(mav.s.position));
+  }
+  ASSERT_TRUE(controller.landingWanted());
+  controller.landingStarted();
+  // The autopilot descends vertically to the take-off height.
+  for (Vector3d p = mav.s.position; p.z() >= 0.0; p.z() -= 0.01)
+    closest = std::min(closest, in_front(p));
+  const double clearance = controller.config().mission.landing_clearance_m;
+  EXPECT_GE(closest, -0.02) << "the landing went behind the plane";
+  EXPECT_GE(in_front(Vector3d(mav.s.position.x(), mav.s.position.y(), 0.0)), clearance - 0.05);
+}

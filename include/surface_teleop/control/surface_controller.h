@@ -4,11 +4,18 @@
 //
 // It never sees ROS: the node feeds it vehicle states, operator commands and autopilot flight
 // status, performs the autopilot service calls it asks for, and sends its setpoints.
+//
+// One clock: update() runs on the odometry's stamps. Everything else the node passes is timed
+// on the node's own clock when it arrived (`received_s`: commands, flight status, take-off,
+// failsafe checks) and mapped onto the odometry's clock through the latest odometry's latency
+// (received - stamp), so that a command's age and the guard's timeout are measured against
+// the state they are applied to, whatever the localization's latency.
 // Not thread-safe: call it from one thread (the node's callbacks are serialised).
 #pragma once
 
 #include "surface_teleop/control/command_guard.h"
 #include "surface_teleop/control/disturbance_observer.h"
+#include "surface_teleop/control/failsafe_monitor.h"
 #include "surface_teleop/control/input_shaping.h"
 #include "surface_teleop/control/state_feedback.h"
 #include "surface_teleop/control/surface.h"
@@ -46,15 +53,17 @@ enum class FlightStatus
   kFinishingLanding = 5
 };
 
-// Health of the localization the controller flies on (the state estimator's ~status).
-enum class LocalizationHealth
+// The landing's phases: the controller backs the MAV away from the surface along its normal,
+// holds there until the autopilot accepts its landing task, then the autopilot descends.
+enum class LandingPhase
 {
-  kOk = 0,        // fused with visual odometry
-  kDegraded = 1,  // dead reckoning: tele-operation is suspended, the MAV holds
-  kLost = 2       // dead reckoning for too long: the MAV lands
+  kNone = 0,      // not landing
+  kBackAway = 1,  // flying away from the surface (setpoints sent)
+  kHandover = 2,  // waiting for the autopilot's landing task (holding, or blind: no setpoint)
+  kAutopilot = 3  // the autopilot's landing task runs (no setpoint)
 };
 
-std::string toString(LocalizationHealth health);
+std::string toString(LandingPhase phase);
 
 struct MissionConfig
 {
@@ -67,6 +76,12 @@ struct MissionConfig
   double zero_input_hold_delay_s = 0.5;  // zero operator input for this long -> hold,
   double hold_capture_speed_mps = 0.1;   // once the MAV has slowed below this speed
   double takeoff_timeout_s = 30.0;       // autopilot take-off must end within this
+  // Before the autopilot's (vertical) landing the MAV backs away along the surface's normal,
+  // so that neither it nor its descent comes closer than this to the surface continued
+  // downwards to the take-off height (a sloped plane's bottom edge would otherwise be passed
+  // behind the slope). 0: the paper's vertical landing where the MAV is.
+  double landing_clearance_m = 0.5;
+  double landing_max_back_away_m = 3.0;  // the back-away is never longer than this
 };
 
 std::string validate(const MissionConfig& config);
@@ -80,6 +95,9 @@ struct ControllerConfig
   CommandGuardConfig guard;
   MissionConfig mission;
   DisturbanceObserverConfig disturbance;
+  FailsafeConfig failsafe;
+  // No odometry for this long: the odometry is lost (no setpoint, the failsafe's timer runs).
+  double odometry_timeout_s = 0.2;
   // Tunnel junction anticipation (an extension); the paper's sharp switch with radius 0.
   SurfaceOptions anticipation{0.2, 0.2};
 };
@@ -92,7 +110,8 @@ struct VehicleState
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // xi in map (m)
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // v in map (m/s)
   double yaw_rad = 0.0;                                // psi_c (ENU)
-  double stamp_s = 0.0;
+  double stamp_s = 0.0;                                // when it was true: the controller's clock
+  double received_s = 0.0;  // when it arrived on the node's clock (0: unknown, = stamp_s)
 };
 
 struct ControlOutput
@@ -114,6 +133,7 @@ struct ControlOutput
   double yaw_des_rad = 0.0;
   bool link_ok = false;
   LocalizationHealth localization = LocalizationHealth::kOk;
+  LandingPhase landing_phase = LandingPhase::kNone;
 };
 
 class SurfaceController
@@ -138,13 +158,16 @@ public:
 
   // Mission requests. Each returns false with the reason when not possible in this state.
   bool canTakeoff(std::string* reason) const;
-  void takeoffStarted(double now_s);  // the autopilot accepted its take-off task
+  void takeoffStarted(double received_s);  // the autopilot accepted its take-off task
   bool requestEngage(std::string* reason);
   bool requestHold(std::string* reason);
   bool canLand(std::string* reason) const;
+  // Starts the landing: backs away from the surface, then asks for the autopilot's task
+  // (landingWanted()). False with the reason when not possible in this state.
+  bool requestLanding(const std::string& why, std::string* reason);
   void landingStarted();  // the autopilot accepted its landing task
 
-  void onFlightStatus(FlightStatus status, double now_s);
+  void onFlightStatus(FlightStatus status, double received_s);
 
   // The localization's health. Not OK suspends tele-operation and the approach: the MAV holds
   // where it is (on the surface if it was on it), refuses take-off and engage, and picks up
@@ -159,11 +182,30 @@ public:
   {
     return localization_reason_;
   }
-  // True while the localization is LOST and the MAV is in the air and not landing yet.
+  // True when the autopilot's landing task should be called now: the back-away is done, or a
+  // failsafe landed without a pose to back away on (odometry or localization lost).
   bool landingWanted() const;
 
-  // Operator command received at `now_s`; false with the reason when refused.
-  bool onOperatorCommand(const OperatorCommand& command, double now_s, std::string* reason);
+  // Battery state of charge (percent, 0-100) for the battery failsafe.
+  void onBattery(double percent);
+  // The ground station's own view of its operator device (joystick, RC): lost counts as a
+  // lost operator link, like commands that stop arriving.
+  void onGroundStationLink(bool ok, const std::string& reason);
+  // Evaluates the failsafes at `received_s` (the node's clock) without new odometry, so that a
+  // lost odometry is noticed and acted on; update() does the same at every state.
+  const FailsafeStatus& checkFailsafes(double received_s);
+  const FailsafeStatus& failsafe() const
+  {
+    return failsafe_.status();
+  }
+  // A time of the node's clock on the controller's (odometry's) clock.
+  double controlTime(double received_s) const
+  {
+    return received_s - clock_offset_s_;
+  }
+
+  // Operator command received at `received_s`; false with the reason when refused.
+  bool onOperatorCommand(const OperatorCommand& command, double received_s, std::string* reason);
 
   // One control step at the state's time; `dt_s` is the time since the previous step.
   ControlOutput update(const VehicleState& state, double dt_s);
@@ -189,10 +231,17 @@ public:
 private:
   void transition(MissionState to, const std::string& why);
   void enterHold(const Eigen::Vector3d& point, bool on_surface, const std::string& why);
+  // The failsafe monitor's step at `now_s` (the controller's clock) and its actions.
+  const FailsafeStatus& applyFailsafes(double now_s, bool odometry_ok, double odometry_age_s);
+  void beginLanding(const std::string& why, bool back_away);
+  // Moves approach_reference_ towards approach_target_ on the trapezoidal speed profile; sets
+  // the reference velocity and the acceleration to feed forward. True once it is there.
+  bool flyReference(double dt, ControlOutput* out, Eigen::Vector3d* a_ff);
 
   ControllerConfig config_;
   SurfacePtr surface_;
   CommandGuard guard_;
+  FailsafeMonitor failsafe_;
   YawController yaw_;
   DisturbanceObserver disturbance_;
   Eigen::Vector3d commanded_acceleration_ = Eigen::Vector3d::Zero();
@@ -201,6 +250,8 @@ private:
   MissionState state_ = MissionState::kIdle;
   double takeoff_start_s_ = 0.0;
   double now_s_ = 0.0;
+  double clock_offset_s_ = 0.0;  // received - stamp of the latest odometry
+  double ground_z_m_ = 0.0;      // the take-off height (the landing's ground)
   bool has_state_ = false;
   VehicleState last_state_;
 
@@ -219,6 +270,14 @@ private:
   LocalizationHealth localization_ = LocalizationHealth::kOk;
   std::string localization_reason_;
   bool suspended_approach_ = false;  // the approach resumes when the localization is back
+  bool odometry_hold_ = false;       // held for lost odometry: re-anchored when it is back
+
+  // Landing
+  LandingPhase landing_phase_ = LandingPhase::kNone;
+  bool landing_blind_ = false;  // no pose: no setpoint until the autopilot lands it
+  double back_away_deadline_s_ = 0.0;
+  bool ground_link_ok_ = true;
+  std::string ground_link_reason_;
 
   // Tele-operation
   double zero_input_since_s_ = -1.0;

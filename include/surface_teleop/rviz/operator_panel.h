@@ -101,6 +101,8 @@ private:
   QLabel* localization_label_ = nullptr;
   QLabel* rejected_label_ = nullptr;
   QLabel* disturbance_label_ = nullptr;
+  QLabel* failsafe_label_ = nullptr;
+  QLabel* battery_label_ = nullptr;
   QLabel* answer_label_ = nullptr;
   std::array<QPushButton*, kMissionCount> mission_buttons_{};
   QGroupBox* detected_cylinder_group_ = nullptr;

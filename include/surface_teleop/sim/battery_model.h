@@ -18,6 +18,8 @@ public:
     double empty_voltage_v = 21.0;  // 6 x 3.5 V under load
     double hover_current_a = 16.0;  // about 17 min of hover with the 3 kg payload
     double idle_current_a = 0.5;    // avionics with motors stopped
+    // Charge at start, so that a test reaches the failsafe's levels in a few seconds.
+    double initial_charge_percent = 100.0;
   };
 
   explicit BatteryModel(const Config& config);
