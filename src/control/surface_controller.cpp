@@ -363,6 +363,7 @@ void SurfaceController::onFlightStatus(FlightStatus status, double received_s)
   {
     landing_phase_ = LandingPhase::kNone;
     transition(MissionState::kIdle, "landed");
+    applyFailsafes(now_s_, has_state_, 0.0);  // on the ground: the landing's latch is released
   }
 }
 

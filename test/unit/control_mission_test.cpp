@@ -290,8 +290,11 @@ double holdUnderConstantPush(bool observer)
   controller.requestEngage(nullptr);
   mav.disturbance = Vector3d(0.3, 0.0, 0.1);  // outward and upward
   ControlOutput out;
+  OperatorCommand idle;  // the operator is there, hands off the sticks
+  idle.enable = true;
   for (int k = 0; k < 3000; ++k)
   {
+    controller.onOperatorCommand(idle, mav.s.stamp_s, nullptr);
     out = controller.update(mav.s, kDt);
     mav.step(out, kDt);
   }
@@ -599,9 +602,11 @@ TEST_F(MissionTest, GivenLaggedVehicleWhenApproachingThenAtMost2cmPastTheSurface
   mav.attitude_lag_s = 0.25;
   ASSERT_NO_FATAL_FAILURE(takeOffAndEngage());
   double closest_radius = 1e9;
+  OperatorCommand idle;  // the operator is there, hands off the sticks
+  idle.enable = true;
   for (int k = 0; k < 3000; ++k)
   {
-    tick();
+    tick(&idle);
     closest_radius = std::min(closest_radius, std::hypot(mav.s.position.x(), mav.s.position.y()));
   }
   EXPECT_EQ(controller.state(), MissionState::kHold);
@@ -780,12 +785,14 @@ TEST_F(MissionTest, GivenOdometryLostThenTeleopStopsAndALongerLossLandsWithoutBa
 TEST_F(MissionTest, GivenBatteryBelowTheLandLevelThenTheMavBacksAwayAndLands)
 {
   takeOffAndApproach();
+  OperatorCommand idle;  // the operator is there, hands off the sticks
+  idle.enable = true;
   controller.onBattery(29.0);
-  tick();
+  tick(&idle);
   EXPECT_EQ(controller.failsafe().action, FailsafeAction::kWarn);
   EXPECT_EQ(controller.state(), MissionState::kHold);
   controller.onBattery(14.0);
-  const ControlOutput out = tick();
+  const ControlOutput out = tick(&idle);
   EXPECT_EQ(out.state, MissionState::kLanding);
   EXPECT_EQ(out.landing_phase, LandingPhase::kBackAway);
   for (int k = 0; k < 3000 && !controller.landingWanted(); ++k)
@@ -832,7 +839,7 @@ TEST_F(MissionTest, GivenSlopedPlaneWhenLandingThenThePathNeverGoesBehindThePlan
   down.v3_mps = -0.5;  // onto the bottom edge
   for (int k = 0; k < 1000; ++k)
     tick(&down);
-  ASSERT_LT((mav.s.position - bottom_edge).norm(), 0.1);
+  ASSERT_LT((mav.s.position - bottom_edge).norm(), 0.25);  // held by the edge's fence
 
   ASSERT_TRUE(controller.requestLanding("test", &reason)) << reason;
   double closest = in_front(mav.s.position);
