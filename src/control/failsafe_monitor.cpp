@@ -165,14 +165,14 @@ const FailsafeStatus& FailsafeMonitor::update(const FailsafeInputs& in)
   if (s.battery_critical && in.in_air)
   {
     if (land_now.empty())
-      land_now = "battery " + fixed(battery_percent_, 0) + " % below " +
+      land_now = "battery " + fixed(battery_percent_, 1) + " % below " +
                  fixed(config_.battery_land_percent, 0) + " %";
   }
   else if (s.battery_critical)
-    append(&warn, "battery " + fixed(battery_percent_, 0) + " %: take-off refused below " +
+    append(&warn, "battery " + fixed(battery_percent_, 1) + " %: take-off refused below " +
                       fixed(config_.battery_land_percent, 0) + " %");
   else if (s.battery_low)
-    append(&warn, "battery " + fixed(battery_percent_, 0) + " % below " +
+    append(&warn, "battery " + fixed(battery_percent_, 1) + " % below " +
                       fixed(config_.battery_warn_percent, 0) + " %: land soon");
 
   if (in.in_air && s.land_reason.empty() && !land_now.empty())

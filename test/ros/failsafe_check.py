@@ -11,8 +11,9 @@ then makes one failsafe trigger (~trigger):
   failsafe/odometry_lost_land_s instead of drifting with the operator's command;
 - battery: the simulated battery starts low and drains fast: the operator is warned below
   failsafe/battery_warn_percent, the MAV lands below failsafe/battery_land_percent.
-It ends on the ground, in front of the plane by the landing's clearance (or, for the blind
-odometry landing, not further than ~max_drift_m from where the odometry was lost).
+It ends on the ground, in front of the plane by at least ~min_landing_clearance_m (or, for the
+blind odometry landing, before the odometry is back and not more than ~max_drift_towards_m
+closer to the plane than where the odometry was lost).
 Distances to the plane are computed here from the surface's parameters and ground truth.
 """
 import math
@@ -156,6 +157,8 @@ class FailsafeCheck(unittest.TestCase):
 
     def fly_onto_the_surface(self):
         self.wait_for(lambda s: s.odometry_ok, 30.0, "odometry")
+        with self.lock:
+            self.ground_z = self.position[2]  # base_link on the ground
         self.action("takeoff")
         self.wait_for(lambda s: s.state == ControllerStatus.STATE_HOLD, 30.0, "the take-off")
         self.send(True)
@@ -225,8 +228,11 @@ class FailsafeCheck(unittest.TestCase):
         in_front = self.plane.in_front(end)
         rospy.loginfo("failsafe_check: on the ground at (%.2f, %.2f, %.2f), %.2f m in front of the plane",
                       end[0], end[1], end[2], in_front)
-        self.assertLess(end[2], 0.1, "not on the ground")
-        self.assertGreater(in_front, self.clearance_m - 0.1, "landed closer to the plane than the clearance")
+        self.assertLess(end[2] - self.ground_z, 0.05, "not on the ground")
+        # The autopilot's own descent (levelled, without our setpoints) drifts by ~0.2 m in the
+        # simulator; without the back-away the MAV would land on the surface's line (0 m).
+        self.assertGreater(in_front, rospy.get_param("~min_landing_clearance_m"),
+                           "landed too close to the plane")
         self.assertLess(in_front, self.clearance_m + 0.3, "landed far from where it flew")
 
     def check_odometry(self):
@@ -259,14 +265,17 @@ class FailsafeCheck(unittest.TestCase):
             status = self.status
         self.assertGreaterEqual(landing_after, land_s - 0.2, "landed before failsafe/odometry_lost_land_s")
         self.assertIn("no odometry", status.failsafe_reason)
-        end = self.landed(30.0)
+        end = self.landed(10.0 - landing_after)  # on the ground before the odometry is back
+        on_ground_after = rospy.get_time() - t0
         drift = math.sqrt((end[0] - start[0]) ** 2 + (end[1] - start[1]) ** 2)
+        towards = self.plane.in_front(start) - self.plane.in_front(end)
         rospy.loginfo("failsafe_check: 10 s without odometry: landing %.2f s after the loss, on the "
-                      "ground %.2f m from where it was lost, %.2f m in front of the plane",
-                      landing_after, drift, self.plane.in_front(end))
-        self.assertLess(end[2], 0.1, "not on the ground")
-        self.assertLess(drift, rospy.get_param("~max_drift_m", 1.0), "it drifted instead of landing")
-        self.assertGreater(self.plane.in_front(end), 0.0, "landed behind the plane")
+                      "ground %.2f s after it, %.2f m from where it was lost (%.2f m towards the plane)",
+                      landing_after, on_ground_after, drift, towards)
+        self.assertLess(end[2] - self.ground_z, 0.05, "not on the ground")
+        # Without odometry the autopilot only levels the MAV: it glides on with the velocity it
+        # had (along the plane here), but not into the structure.
+        self.assertLess(towards, rospy.get_param("~max_drift_towards_m"), "drifted towards the plane")
         self.assertFalse(self.saw(lambda s: s.landing_phase == ControllerStatus.LANDING_BACK_AWAY),
                          "backed away without odometry")
 

@@ -149,7 +149,7 @@ TEST(FailsafeMonitor, GivenBatteryThenWarnBelowTheFirstLevelAndLandBelowTheSecon
   s = monitor.update(flying(2.0));
   EXPECT_EQ(s.action, FailsafeAction::kWarn);
   EXPECT_TRUE(s.battery_low);
-  EXPECT_TRUE(mentions(s, "battery 29 % below 30 %")) << s.reason;
+  EXPECT_TRUE(mentions(s, "battery 29.0 % below 30 %")) << s.reason;
   monitor.onBattery(std::numeric_limits<double>::quiet_NaN());  // ignored
   EXPECT_EQ(monitor.update(flying(3.0)).battery_percent, 29.0);
   monitor.onBattery(14.9);
@@ -157,7 +157,7 @@ TEST(FailsafeMonitor, GivenBatteryThenWarnBelowTheFirstLevelAndLandBelowTheSecon
   EXPECT_EQ(s.action, FailsafeAction::kLand);
   EXPECT_TRUE(s.battery_critical);
   EXPECT_TRUE(s.land_may_back_away);
-  EXPECT_TRUE(mentions(s, "landing: battery 15 % below 15 %")) << s.reason;
+  EXPECT_TRUE(mentions(s, "landing: battery 14.9 % below 15 %")) << s.reason;
   // On the ground: a warning (the controller refuses the take-off), no landing.
   FailsafeInputs ground;
   ground.now_s = 5.0;
@@ -178,7 +178,7 @@ TEST(FailsafeMonitor, GivenSeveralTriggersThenTheMostSevereActsAndEveryReasonIsS
   EXPECT_EQ(s.action, FailsafeAction::kHold);
   EXPECT_TRUE(mentions(s, "operator link lost")) << s.reason;
   EXPECT_TRUE(mentions(s, "no odometry")) << s.reason;
-  EXPECT_TRUE(mentions(s, "battery 25 %")) << s.reason;
+  EXPECT_TRUE(mentions(s, "battery 25.0 %")) << s.reason;
   EXPECT_NEAR(s.land_in_s, 2.5, 1e-9);  // the odometry's landing comes first
 }
 
