@@ -1,8 +1,8 @@
-# ROS glue shared by the nodes: parameters -> Config, messages <-> core types, markers.
-surface_teleop_ros_library(surface_teleop_ros SOURCES
-  src/ros/param_reader.cpp
-  src/ros/controller_conversions.cpp
-  LIBS surface_teleop_control)
+# ROS glue shared by the nodes: parameters -> Config, messages <-> core types, markers. The
+# parameter reader alone for the nodes that must not see the controller (flight_evaluator).
+surface_teleop_ros_library(surface_teleop_params_ros SOURCES src/ros/param_reader.cpp)
+surface_teleop_ros_library(surface_teleop_ros SOURCES src/ros/controller_conversions.cpp
+                           LIBS surface_teleop_params_ros surface_teleop_control)
 
 # cv::Mat -> sensor_msgs/Image, for the simulated camera and the image nodes' tests.
 find_package(OpenCV REQUIRED COMPONENTS core)
@@ -19,8 +19,6 @@ surface_teleop_rostest(surface_controller_node_test
                        LIBS surface_teleop_command_link_ros surface_teleop_ros surface_teleop_control
                        DEPENDS surface_controller)
 
-surface_teleop_node(flight_evaluator SOURCES src/nodes/flight_evaluator_node.cpp
-                    LIBS surface_teleop_ros surface_teleop_control)
 catkin_install_python(PROGRAMS scripts/scripted_operator scripts/flight_report.py scripts/command_key
                       DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/command_auth.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -56,6 +56,7 @@ disturbance:                 # disturbance observer (extension: wind, drag, imba
 anticipation:                # tunnel plane transitions (extension; 0 m: the paper's switch)
   tunnel_junction_radius_m: 0.2
   lookahead_s: 0.2
+  tunnel_switch_hysteresis_m: 0.05  # keep the sub-plane until another is this much nearer
 
 mission:
   approach_speed_mps: 0.3

@@ -5,6 +5,8 @@
        stands in for the state estimator. -->
   <arg name="config" default="$(find surface_teleop)/config/m100_sim.yaml"/>
   <arg name="real_time_factor" default="1.0"/>
+  <arg name="seed" default="1"
+       doc="disturbances, sensor and camera noise; the ground-truth localization's noise uses seed + 5"/>
   <arg name="localization" default="none" doc="none | ground_truth"/>
   <arg name="localization_config"
        default="$(find surface_teleop)/config/ground_truth_localization.yaml"/>
@@ -21,6 +23,8 @@
   <node pkg="surface_teleop" type="m100_sim" name="m100_sim" output="screen" required="true">
     <rosparam command="load" file="$(arg config)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="camera/seed" value="$(arg seed)"/>
     <param name="camera/enabled" value="$(arg camera)"/>
     <param name="camera/scene_file" value="$(arg scene_file)"/>
     <param name="camera/scene_origin" value="$(arg scene_origin)"/>
@@ -31,5 +35,6 @@
   <node if="$(eval localization == 'ground_truth')" pkg="surface_teleop"
         type="ground_truth_localization" name="ground_truth_localization" output="screen">
     <rosparam command="load" file="$(arg localization_config)"/>
+    <param name="seed" value="$(eval int(seed) + 5)"/>
   </node>
 </launch>

@@ -18,6 +18,7 @@
   <arg name="initial_pose_file" default=""
        doc="YAML with initial_pose (the take-off pose of base_link in map) for m100_sim, the VO and the estimator"/>
   <arg name="real_time_factor" default="1.0"/>
+  <arg name="seed" default="1" doc="sim: the simulator's randomness (launch/m100_sim.launch)"/>
   <arg name="camera" default="true" doc="sim: render the stereo pair (the VO needs it)"/>
   <arg name="perception" default="true" doc="stereo_depth on the stereo pair"/>
   <arg name="detector" default="false"
@@ -37,6 +38,7 @@
     <include file="$(find surface_teleop)/launch/m100_sim.launch">
       <arg name="config" value="$(arg sim_config)"/>
       <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+      <arg name="seed" value="$(arg seed)"/>
       <arg name="localization" value="$(eval 'ground_truth' if localization == 'ground_truth' else 'none')"/>
       <arg name="camera" value="$(eval str(camera).lower() == 'true' or localization == 'vo')"/>
       <!-- the warehouse has the three missions' structures; scene_origin says which is here -->

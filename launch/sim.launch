@@ -15,6 +15,8 @@
   <arg name="record" default="false" doc="rosbag of every topic but images, in output_dir"/>
   <arg name="output_dir" default="" doc="where flight_evaluator and the operator write the run"/>
   <arg name="real_time_factor" default="1.0"/>
+  <arg name="seed" default="1"
+       doc="the simulator's randomness (disturbances, sensor noise; the ground-truth localization's noise draws from seed + 5)"/>
   <arg name="perception" default="true" doc="stereo depth (and the camera's rendering) on"/>
   <arg name="joystick" default="true" doc="with scenario:=none, start ground_station_joystick"/>
   <arg name="input" default="joystick" doc="its input: joystick | sbus | keyboard"/>
@@ -41,6 +43,7 @@
     <arg name="sim_config" value="$(arg sim_config)"/>
     <arg name="controller_config" value="$(arg controller_config)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="seed" value="$(arg seed)"/>
     <arg name="perception" value="$(arg perception)"/>
     <arg name="initial_pose_file" value="$(arg initial_pose_file)"/>
     <arg name="auth" value="$(arg auth)"/>
@@ -59,7 +62,8 @@
   <node if="$(eval output_dir != '')" pkg="surface_teleop" type="flight_evaluator"
         name="flight_evaluator" output="screen">
     <param name="output_dir" value="$(arg output_dir)"/>
-    <rosparam command="load" file="$(arg surface_file)"/>
+    <!-- read by the evaluator's own parser, not through the controller's reader -->
+    <param name="surface_file" value="$(arg surface_file)"/>
   </node>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"

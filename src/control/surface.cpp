@@ -117,7 +117,8 @@ SurfacePtr makeSurface(const SurfaceSpec& spec, const SurfaceOptions& options)
       return std::make_shared<TunnelSurface>(
           spec.point, spec.u_axis.normalized(), spec.length_m, spec.width_bottom_m,
           spec.width_top_m, spec.height_m,
-          TunnelSurface::Anticipation{options.tunnel_junction_radius_m, options.anticipation_s});
+          TunnelSurface::Anticipation{options.tunnel_junction_radius_m, options.anticipation_s,
+                                      options.tunnel_switch_hysteresis_m});
   }
   throw std::invalid_argument("unknown surface type");
 }

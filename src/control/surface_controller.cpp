@@ -98,6 +98,10 @@ std::string validate(const ControllerConfig& c)
   if (!(c.anticipation.anticipation_s >= 0.0) || !(c.anticipation.anticipation_s <= 2.0))
     return "anticipation.lookahead_s must be in [0, 2] s (got " +
            std::to_string(c.anticipation.anticipation_s) + ")";
+  if (!(c.anticipation.tunnel_switch_hysteresis_m >= 0.0) ||
+      !(c.anticipation.tunnel_switch_hysteresis_m <= 1.0))
+    return "anticipation.tunnel_switch_hysteresis_m must be in [0, 1] m (got " +
+           std::to_string(c.anticipation.tunnel_switch_hysteresis_m) + ")";
   if (std::abs(c.filter.max_speed_mps - c.input.max_speed_mps) > 1e-9)
     return "filter.max_speed_mps must equal input.max_speed_mps (v_max of eqs. 9 and 14)";
   return "";

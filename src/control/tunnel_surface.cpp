@@ -1,5 +1,6 @@
 #include "surface_teleop/control/tunnel_surface.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -10,8 +11,8 @@ namespace control
 {
 namespace
 {
-// Tie margin for the sub-plane choice: within it the previous sub-plane is kept, so that a
-// MAV flying exactly along a junction does not flicker between two frames.
+// Tie margin for the sub-plane choice when no hysteresis is set: within it the previous
+// sub-plane is kept, so that a MAV flying exactly along a junction keeps its frame.
 constexpr double kSwitchTieM = 1e-6;
 
 PlaneSurface::EdgeOptions edgeOptions(const std::string& side, const std::string& u2_min,
@@ -67,6 +68,8 @@ TunnelSurface::TunnelSurface(const Eigen::Vector3d& base_point, const Eigen::Vec
   if (!(rho >= 0.0) || !std::isfinite(rho) || !(anticipation.anticipation_s >= 0.0) ||
       !(anticipation.anticipation_s <= 2.0))
     throw std::invalid_argument("tunnel junction radius must be >= 0, anticipation in [0, 2] s");
+  if (!(anticipation.switch_hysteresis_m >= 0.0) || !(anticipation.switch_hysteresis_m <= 1.0))
+    throw std::invalid_argument("tunnel switch hysteresis must be in [0, 1] m");
   if (rho == 0.0)
     return;
   // Section polyline: right bottom, right top, left top, left bottom.
@@ -145,8 +148,27 @@ Eigen::Vector3d TunnelSurface::curvatureAcceleration(const Projection& projectio
   return (v3 * v3 / anticipation_.junction_radius_m) * sectionVector(towards_centre);
 }
 
+int TunnelSurface::filletSubplane(const Fillet& f, const Eigen::Vector2d& q,
+                                  int previous_subplane) const
+{
+  // The plane whose tangent point is nearer: the switch happens mid-arc. rho - r . n is the
+  // section point's signed offset from each plane's line, so the lead is in metres.
+  const Eigen::Vector2d r = q - f.centre;
+  const double over_in = r.dot(f.normal_in);
+  const double over_out = r.dot(f.normal_out);
+  const int nearer = over_in >= over_out ? f.plane_in : f.plane_out;
+  if (previous_subplane == f.plane_in || previous_subplane == f.plane_out)
+  {
+    const double lead = previous_subplane == f.plane_in ? over_out - over_in : over_in - over_out;
+    if (lead <= anticipation_.switch_hysteresis_m)
+      return previous_subplane;
+  }
+  return nearer;
+}
+
 int TunnelSurface::closestSubplane(const Eigen::Vector3d& xi, int previous_subplane) const
 {
+  const double keep_m = std::max(kSwitchTieM, anticipation_.switch_hysteresis_m);
   int best = -1;
   double best_distance = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 3; ++i)
@@ -159,7 +181,7 @@ int TunnelSurface::closestSubplane(const Eigen::Vector3d& xi, int previous_subpl
     }
   }
   if (previous_subplane >= 0 && previous_subplane < 3 && previous_subplane != best &&
-      planes_[previous_subplane].distance(xi) <= best_distance + kSwitchTieM)
+      planes_[previous_subplane].distance(xi) <= best_distance + keep_m)
     return previous_subplane;
   return best;
 }
@@ -177,8 +199,7 @@ Projection TunnelSurface::project(const Eigen::Vector3d& xi, int previous_subpla
     p.frame.e1 = sectionVector(radial);
     p.frame.e2 = u_axis_;
     p.frame.e3 = p.frame.e1.cross(p.frame.e2);
-    // Reported on the plane whose tangent point is nearer: the switch happens mid-arc.
-    p.subplane = radial.dot(f->normal_in) >= radial.dot(f->normal_out) ? f->plane_in : f->plane_out;
+    p.subplane = filletSubplane(*f, q, previous_subplane);
     const std::string side = p.subplane == kRight ? "right" : p.subplane == kTop ? "top" : "left";
     const double s2 = u_axis_.dot(xi - base_);
     p.edges.push_back({side + "_start", s2 + half_length_m_, Eigen::Vector2d(-1.0, 0.0)});

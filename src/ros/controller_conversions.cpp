@@ -129,6 +129,7 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("disturbance/actuator_time_constant_s", &c.disturbance.actuator_time_constant_s);
   p.read("anticipation/tunnel_junction_radius_m", &c.anticipation.tunnel_junction_radius_m);
   p.read("anticipation/lookahead_s", &c.anticipation.anticipation_s);
+  p.read("anticipation/tunnel_switch_hysteresis_m", &c.anticipation.tunnel_switch_hysteresis_m);
   const std::string reason = control::validate(c);
   if (!reason.empty())
   {

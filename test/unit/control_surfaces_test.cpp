@@ -289,6 +289,68 @@ TEST(TunnelSurface, CentripetalFeedforwardAnticipatesTheFillet)
   EXPECT_THROW(makeSurface(paperTunnel(), SurfaceOptions{3.0, 0.25}), std::invalid_argument);
 }
 
+namespace
+{
+// The sub-plane changes while a MAV, seen through 1 cm of position noise (the ground-truth
+// localization's), crosses the right-top junction slowly through its corner (on the fillet's
+// wedge when it has one): 4 s at 0.1 m/s, sampled at 100 Hz.
+int switchesAcrossTheJunction(const SurfaceOptions& options, unsigned seed)
+{
+  const SurfacePtr t = makeSurface(paperTunnel(), options);
+  const auto* tunnel = static_cast<const TunnelSurface*>(t.get());
+  const PlaneSurface& right = tunnel->subplane(TunnelSurface::kRight);
+  const PlaneSurface& top = tunnel->subplane(TunnelSurface::kTop);
+  const double side = std::hypot(1.5, 3.0);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  int switches = 0, previous = -1;
+  for (int i = 0; i <= 400; ++i)
+  {
+    // Up the right side to the junction, then along the top: 0.2 m on each side of it.
+    const double s = -0.2 + 0.4 * i / 400.0;
+    const Vector3d on = s < 0.0 ? right.pointAt(0.0, 0.5 * side + s) : top.pointAt(0.0, -2.5 + s);
+    const Vector3d xi = on + Vector3d(noise(rng), noise(rng), noise(rng));
+    const int subplane = t->project(xi, previous).subplane;
+    switches += previous >= 0 && subplane != previous;
+    previous = subplane;
+  }
+  return switches;
+}
+
+}  // namespace
+
+TEST(TunnelSurface, GivenNoiseAtAJunctionWhenCrossingThenTheSubplaneSwitchesOnce)
+{
+  for (const double rho : {0.0, 0.2})
+  {
+    SCOPED_TRACE("junction radius " + std::to_string(rho));
+    for (unsigned seed = 1; seed <= 5; ++seed)
+    {
+      // Without hysteresis the frame flips with the noise; with the 5 cm band once.
+      EXPECT_GT(switchesAcrossTheJunction(SurfaceOptions{rho, 0.2, 0.0}, seed), 2);
+      EXPECT_EQ(switchesAcrossTheJunction(SurfaceOptions{rho, 0.2, 0.05}, seed), 1);
+    }
+  }
+  EXPECT_THROW(makeSurface(paperTunnel(), SurfaceOptions{0.2, 0.2, -0.01}), std::invalid_argument);
+}
+
+TEST(TunnelSurface, HysteresisKeepsTheProjectionOnTheFillet)
+{
+  // On the fillet the reference is the arc's point whichever sub-plane is reported: the band
+  // only delays the frame's label, never moves xi_des.
+  const SurfacePtr plain = makeSurface(paperTunnel(), SurfaceOptions{0.2, 0.2, 0.0});
+  const SurfacePtr banded = makeSurface(paperTunnel(), SurfaceOptions{0.2, 0.2, 0.05});
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> y(-2.55, -2.45), z(2.95, 3.05);  // near the corner
+  for (int i = 0; i < 500; ++i)
+  {
+    const Vector3d xi(0.0, y(rng), z(rng));
+    for (const int previous : {TunnelSurface::kRight, TunnelSurface::kTop})
+      EXPECT_LT((plain->project(xi, previous).xi_des - banded->project(xi, previous).xi_des).norm(),
+                1e-12);
+  }
+}
+
 TEST(SurfaceValidation, MalformedSurfacesAreRefusedWithAReason)
 {
   SurfaceSpec s = paperCylinder();

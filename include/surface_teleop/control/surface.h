@@ -136,6 +136,9 @@ struct SurfaceOptions
   // switch between sub-planes) and the look-ahead of its centripetal feedforward.
   double tunnel_junction_radius_m = 0.0;
   double anticipation_s = 0.25;
+  // Tunnel: the sub-plane in use is kept until another is nearer by more than this (0: the
+  // paper's switch at the tie).
+  double tunnel_switch_hysteresis_m = 0.0;
 };
 
 // Builds the surface; throws std::invalid_argument with validate()'s reason when invalid, or

@@ -80,8 +80,9 @@ struct ControllerConfig
   CommandGuardConfig guard;
   MissionConfig mission;
   DisturbanceObserverConfig disturbance;
-  // Tunnel junction anticipation (an extension); the paper's sharp switch with radius 0.
-  SurfaceOptions anticipation{0.2, 0.2};
+  // Tunnel junction anticipation (an extension); the paper's sharp switch with radius 0 and
+  // no hysteresis.
+  SurfaceOptions anticipation{0.2, 0.2, 0.05};
 };
 
 // Checks every part; returns "" when valid, else "<part>.<field>: reason".

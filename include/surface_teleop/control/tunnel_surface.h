@@ -35,6 +35,10 @@ public:
   {
     double junction_radius_m = 0.0;  // rho; 0: the paper's sharp switch
     double anticipation_s = 0.25;    // look-ahead of the centripetal feedforward
+    // Hysteresis of the sub-plane switch: the previous sub-plane is kept until another is
+    // nearer by more than this, so that noise at a junction does not flip the frame (and the
+    // automatic yaw) every sample.
+    double switch_hysteresis_m = 0.0;
   };
 
   // Throws std::invalid_argument on non-positive sizes, a non-horizontal axis, or a junction
@@ -57,7 +61,8 @@ public:
   Eigen::Vector3d curvatureAcceleration(const Projection& projection,
                                         const Eigen::Vector3d& v) const override;
 
-  // Index of the sub-plane closest to xi (ties keep `previous_subplane`).
+  // Index of the sub-plane closest to xi; `previous_subplane` is kept unless another is nearer
+  // by more than the switch hysteresis.
   int closestSubplane(const Eigen::Vector3d& xi, int previous_subplane = -1) const;
   const PlaneSurface& subplane(int index) const
   {
@@ -84,6 +89,8 @@ private:
   Eigen::Vector3d sectionVector(const Eigen::Vector2d& v) const;
   // The fillet whose wedge contains section point q, or nullptr.
   const Fillet* filletAt(const Eigen::Vector2d& q) const;
+  // On fillet f at section point q: the sub-plane reported, with hysteresis around mid-arc.
+  int filletSubplane(const Fillet& f, const Eigen::Vector2d& q, int previous_subplane) const;
 
   Eigen::Vector3d base_;
   Eigen::Vector3d u_axis_;
