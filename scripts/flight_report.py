@@ -2,7 +2,8 @@
 """flight_report: the paper's indicators (Section IV) and the plots of its Figures 9-11.
 
 Reads a run directory written by flight_evaluator and scripted_operator (flight.csv,
-outline.csv, timeline.json, and the trajectories truth.tum / estimate.tum / vo.tum) and writes
+outline.csv, surface.json, crossings.csv, timeline.json, and the trajectories truth.tum /
+estimate.tum / vo.tum) and writes
 metrics.json, indicators.png, trajectory.png, localization.png (when the MAV flew on visual
 odometry) and summary.md there. Usable as a module: compute_metrics(run_dir) returns the
 metrics dict.
@@ -57,6 +58,32 @@ def load_timeline(run_dir):
         return None
     with open(path) as f:
         return json.load(f)
+
+
+def load_surface(run_dir):
+    """The surface as the evaluator read it (its type decides the tunnel's plots and indicators)."""
+    path = os.path.join(run_dir, "surface.json")
+    if not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        return json.load(f)
+
+
+def load_crossings(run_dir):
+    """The tunnel's plane crossings, each counted once by the evaluator (start_s, from, to)."""
+    path = os.path.join(run_dir, "crossings.csv")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f) if None not in r.values()]
+
+
+def distance_shares(d, w):
+    total = w.sum()
+    if total <= 0.0:
+        return {"under_5cm": float("nan"), "under_10cm": float("nan"), "max_m": float("nan"), "time_s": 0.0}
+    return {"under_5cm": float(w[d < 0.05].sum() / total), "under_10cm": float(w[d < 0.10].sum() / total),
+            "max_m": float(d.max()), "time_s": float(total)}
 
 
 def mission_window(data, timeline):
@@ -120,8 +147,12 @@ def compute_metrics(run_dir, scenario=None):
     vertical_error = np.abs(data["v_des_z"][sel] - data["vz"][sel])
     edges = [data["active_edges"][i] for i in np.flatnonzero(sel)]
     fence = np.array([bool(e) for e in edges])
+    surface = load_surface(run_dir)
+    state = data["state"][sel]
+    moving = (state == STATE_TELEOP) & (input_type(data["v_op2"][sel], data["v_op3"][sel]) != INPUT_NONE)
     metrics = {
         "scenario": scenario,
+        "surface_type": surface.get("type", scenario),
         "mission_time_s": float(t[-1] - t[0]),
         "samples": int(sel.sum()),
         "distance": {
@@ -132,6 +163,8 @@ def compute_metrics(run_dir, scenario=None):
             "mean_m": float(np.average(d, weights=w)),
             "max_outside_bounds_m": float(data["outside_bounds"][sel].max()),
         },
+        # Holds and spins in place are easy samples: the share while the operator moves the MAV.
+        "distance_teleop_input": distance_shares(d[moving], w[moving]),
         # What the paper could plot: the distance the controller computed from its own estimate.
         "distance_from_estimate": {
             "under_5cm": float(w[np.abs(data["distance_estimated"][sel]) < 0.05].sum() / total),
@@ -148,15 +181,28 @@ def compute_metrics(run_dir, scenario=None):
         "fence_time_share": float(w[fence].sum() / total),
         "teleop_time_share": float(w[data["state"][sel] == STATE_TELEOP].sum() / total),
     }
+    if "wall_t" in data:
+        wall = data["wall_t"][sel]
+        age = data["status_age"][sel]
+        metrics["loop"] = {
+            # Sim time over wall time: what the machine kept, to hold against what was asked.
+            "real_time_factor_achieved": float((t[-1] - t[0]) / max(wall[-1] - wall[0], 1e-9)),
+            # Ground-truth stamp minus the controller's latest status stamp: grows when the
+            # controller cannot keep up with the simulated clock.
+            "status_age_p99_s": float(np.percentile(age, 99)),
+            "status_age_max_s": float(age.max()),
+        }
     subplane = data["subplane"][sel]
-    switches = np.flatnonzero(np.diff(subplane) != 0) + 1
-    if scenario == "tunnel" or (subplane >= 0).any():
-        overshoots = []
-        for i in switches:
-            window = (t >= t[i] - 1.0) & (t <= t[i] + 3.0)
-            overshoots.append(float(d[window].max()))
+    if metrics["surface_type"] == "tunnel" or (subplane >= 0).any():
+        crossings = load_crossings(run_dir)
+        if crossings is None:
+            raise ValueError("%s has no crossings.csv (flight_evaluator writes it)" % run_dir)
+        starts = [c["start_s"] for c in crossings if t0 <= c["start_s"] <= t1]
+        overshoots = [float(d[(t >= c - 1.0) & (t <= c + 3.0)].max()) for c in starts]
         metrics["transitions"] = {
-            "count": int(len(switches)),
+            "count": len(starts),
+            # Every change of the controller's active sub-plane, flickers included.
+            "subplane_switches": int(np.count_nonzero(np.diff(subplane) != 0)),
             "max_overshoot_m": float(max(overshoots)) if overshoots else 0.0,
             "mean_overshoot_m": float(np.mean(overshoots)) if overshoots else 0.0,
         }
@@ -185,7 +231,7 @@ def plot(run_dir, metrics, title):
     t0, t1 = mission_window(data, timeline)
     sel = (data["t"] >= t0) & (data["t"] <= t1)
     t = data["t"][sel] - t0
-    tunnel = metrics["scenario"] == "tunnel"
+    tunnel = metrics["surface_type"] == "tunnel"
     kind = input_type(data["v_op2"][sel], data["v_op3"][sel])
 
     fig, axes = plt.subplots(3, 1, figsize=(11, 8.5), sharex=True)
@@ -226,11 +272,13 @@ def plot(run_dir, metrics, title):
     fig.savefig(os.path.join(run_dir, "indicators.png"), dpi=110)
     plt.close(fig)
 
-    outline = []
+    outline, section_outline = [], []
     with open(os.path.join(run_dir, "outline.csv")) as f:
         for r in csv.DictReader(f):
             outline.append(([float(r["x0"]), float(r["x1"])], [float(r["y0"]), float(r["y1"])],
                             [float(r["z0"]), float(r["z1"])], r["outer"] == "1"))
+            if "l0" in r:
+                section_outline.append(([float(r["l0"]), float(r["l1"])], [float(r["h0"]), float(r["h1"])]))
     x, y, z = data["x"][sel], data["y"][sel], data["z"][sel]
     fig = plt.figure(figsize=(12, 5.5))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
@@ -243,15 +291,17 @@ def plot(run_dir, metrics, title):
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
     ax.legend(loc="upper left", fontsize=8)
-    ax.set_title("trajectory on the virtual %s" % metrics["scenario"])
+    ax.set_title("trajectory on the virtual %s" % metrics["surface_type"])
     ax2 = fig.add_subplot(1, 2, 2)
     if tunnel:
-        ax2.plot(y, z, "k", lw=0.6)
-        for xs, ys, zs, outer in outline:
-            ax2.plot(ys, zs, color="tab:blue", lw=0.8)
-        ax2.set_xlabel("y (m)")
-        ax2.set_ylabel("z (m)")
-        ax2.set_title("section view (along the axis)")
+        # In the tunnel's own frame (flight_evaluator's lateral and height), whatever its axis;
+        # looking along u_axis the right side is on the right.
+        ax2.plot(-data["lateral"][sel], data["height"][sel], "k", lw=0.6)
+        for ls, hs in section_outline:
+            ax2.plot([-l for l in ls], hs, color="tab:blue", lw=0.8)
+        ax2.set_xlabel("across the axis, towards the right side (m)")
+        ax2.set_ylabel("height above the tunnel's base (m)")
+        ax2.set_title("section view (looking along the axis)")
     else:
         ax2.plot(x, y, "k", lw=0.6)
         for xs, ys, zs, outer in outline:
@@ -277,6 +327,9 @@ def summary_markdown(metrics, title):
          "%.1f %%" % (100 * paper["under_5cm"]) if "under_5cm" in paper else "-"),
         ("time under 10 cm", "%.1f %%" % (100 * d["under_10cm"]),
          "%.1f %%" % (100 * paper["under_10cm"]) if "under_10cm" in paper else "-"),
+        ("time under 5 / 10 cm while the operator moves the MAV",
+         "%.1f %% / %.1f %%" % (100 * metrics["distance_teleop_input"]["under_5cm"],
+                                100 * metrics["distance_teleop_input"]["under_10cm"]), "-"),
         ("95th percentile distance", "%.1f cm" % (100 * d["p95_m"]), "-"),
         ("max distance", "%.1f cm" % (100 * d["max_m"]), "-"),
         ("max excursion beyond the bounds", "%.1f cm" % (100 * d["max_outside_bounds_m"]), "-"),
@@ -285,15 +338,19 @@ def summary_markdown(metrics, title):
         ("fence activations", "%d" % metrics["fence_activations"], "-"),
     ]
     if "transitions" in metrics:
-        rows.append(("plane transitions", "%d" % metrics["transitions"]["count"], "-"))
+        rows.append(("plane transitions (each counted once; sub-plane switches)",
+                     "%d (%d)" % (metrics["transitions"]["count"], metrics["transitions"]["subplane_switches"]), "-"))
         rows.append(("max overshoot at a transition", "%.1f cm" % (100 * metrics["transitions"]["max_overshoot_m"]),
                      "%.0f cm" % (100 * paper["transition_overshoot_m"]) if "transition_overshoot_m" in paper else "-"))
     if "localization" in metrics:
         e = metrics["distance_from_estimate"]
         rows.insert(2, ("time under 5 / 10 cm from the estimate (what the paper plotted)",
                         "%.1f %% / %.1f %%" % (100 * e["under_5cm"], 100 * e["under_10cm"]), "-"))
+    pace = ""
+    if "loop" in metrics:
+        pace = " Real-time factor achieved %.2f." % metrics["loop"]["real_time_factor_achieved"]
     lines = ["## %s" % title, "",
-             "Mission time %.0f s (simulation, distances from ground truth)." % metrics["mission_time_s"], "",
+             "Mission time %.0f s (simulation, distances from ground truth).%s" % (metrics["mission_time_s"], pace), "",
              "| indicator | this run | paper (real flight) |", "|---|---|---|"]
     lines += ["| %s | %s | %s |" % r for r in rows]
     lines += ["", "![indicators](indicators.png)", "", "![trajectory](trajectory.png)", ""]
@@ -316,9 +373,11 @@ def main():
     with open(os.path.join(args.run_dir, "summary.md"), "w") as f:
         f.write(summary_markdown(metrics, title))
     d = metrics["distance"]
-    print("%s: %.1f %% < 5 cm, %.1f %% < 10 cm, p95 %.1f cm, max %.1f cm, %d fence activations"
-          % (title, 100 * d["under_5cm"], 100 * d["under_10cm"], 100 * d["p95_m"], 100 * d["max_m"],
-             metrics["fence_activations"]))
+    m = metrics["distance_teleop_input"]
+    print("%s: %.1f %% < 5 cm, %.1f %% < 10 cm (moving: %.1f %% / %.1f %%), p95 %.1f cm, max %.1f cm, "
+          "%d fence activations" % (title, 100 * d["under_5cm"], 100 * d["under_10cm"], 100 * m["under_5cm"],
+                                    100 * m["under_10cm"], 100 * d["p95_m"], 100 * d["max_m"],
+                                    metrics["fence_activations"]))
     return 0
 
 

@@ -58,9 +58,25 @@ class MissionCheck(unittest.TestCase):
         with open(os.path.join(self.output_dir, "summary.md"), "w") as f:
             f.write(flight_report.summary_markdown(metrics, title))
         d = metrics["distance"]
-        rospy.loginfo("%s: %.1f %% < 5 cm, %.1f %% < 10 cm, max %.1f cm over %.0f s",
-                      metrics["scenario"], 100 * d["under_5cm"], 100 * d["under_10cm"],
-                      100 * d["max_m"], metrics["mission_time_s"])
+        moving = metrics["distance_teleop_input"]
+        rospy.loginfo("%s: %.1f %% < 5 cm, %.1f %% < 10 cm, max %.1f cm over %.0f s; while moved by "
+                      "the operator (%.0f s) %.1f %% / %.1f %%", metrics["scenario"], 100 * d["under_5cm"],
+                      100 * d["under_10cm"], 100 * d["max_m"], metrics["mission_time_s"], moving["time_s"],
+                      100 * moving["under_5cm"], 100 * moving["under_10cm"])
+        # The sim's clock ran at the pace asked: a machine that could not keep it flew another
+        # test than the one configured (and its wall-time budget is wrong).
+        if rospy.has_param("~real_time_factor"):
+            asked = float(rospy.get_param("~real_time_factor"))
+            loop = metrics["loop"]
+            rospy.loginfo("%s: real-time factor %.2f achieved (%.2f asked), controller status age "
+                          "p99 %.0f ms", metrics["scenario"], loop["real_time_factor_achieved"], asked,
+                          1000 * loop["status_age_p99_s"])
+            self.assertGreaterEqual(loop["real_time_factor_achieved"],
+                                    rospy.get_param("~min_real_time_share", 0.9) * asked,
+                                    "the simulation could not keep the real-time factor asked")
+            self.assertLessEqual(loop["status_age_p99_s"], rospy.get_param("~max_status_age_s", 0.1),
+                                 "the controller's status lagged the simulated clock: it could not "
+                                 "keep up at this real-time factor")
         self.assertGreaterEqual(metrics["mission_time_s"], rospy.get_param("~min_mission_time_s", 120.0))
         # The operator's inputs were flown: tele-operation most of the time, velocities tracked.
         self.assertGreaterEqual(metrics["teleop_time_share"], rospy.get_param("~min_teleop_share", 0.7),
@@ -72,6 +88,14 @@ class MissionCheck(unittest.TestCase):
                                 "time under 5 cm below the threshold")
         self.assertGreaterEqual(d["under_10cm"], rospy.get_param("~min_under_10cm"),
                                 "time under 10 cm below the threshold")
+        # Holds and spins in place are easy samples: the same targets while the MAV is moved.
+        self.assertGreater(moving["time_s"], 0.5 * metrics["mission_time_s"],
+                           "the operator moved the MAV for less than half the mission")
+        if rospy.has_param("~min_under_5cm_moving"):
+            self.assertGreaterEqual(moving["under_5cm"], rospy.get_param("~min_under_5cm_moving"),
+                                    "time under 5 cm while the operator moves the MAV below the threshold")
+            self.assertGreaterEqual(moving["under_10cm"], rospy.get_param("~min_under_10cm_moving"),
+                                    "time under 10 cm while the operator moves the MAV below the threshold")
         self.assertLessEqual(d["max_m"], rospy.get_param("~max_distance_m"),
                              "the MAV went further from the surface than allowed")
         self.assertLessEqual(d["max_outside_bounds_m"], rospy.get_param("~max_outside_bounds_m", 0.10),
@@ -79,6 +103,9 @@ class MissionCheck(unittest.TestCase):
         if rospy.has_param("~max_transition_overshoot_m"):
             self.assertIn("transitions", metrics)
             self.assertGreater(metrics["transitions"]["count"], 0, "no plane transition was flown")
+            if rospy.has_param("~transitions"):
+                self.assertEqual(metrics["transitions"]["count"], rospy.get_param("~transitions"),
+                                 "plane crossings counted differ from the scenario's")
             self.assertLessEqual(metrics["transitions"]["max_overshoot_m"],
                                  rospy.get_param("~max_transition_overshoot_m"))
         if rospy.has_param("~max_estimator_position_rms_m"):

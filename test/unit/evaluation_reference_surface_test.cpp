@@ -195,6 +195,14 @@ TEST(EvaluationReferenceSurface, AgreesWithTheControllerOnRandomTunnelsAndAtThei
   {
     const SurfaceDescription d = randomTunnel(&r);
     compareOnRandomPoints(d, &r, 0.5 * d.length_m + d.width_bottom_m, tunnelEdges(d, &r));
+    // The tunnel's own frame (the report's section view) follows its axis, whatever it is.
+    const ReferenceSurface reference(d);
+    const std::vector<Eigen::Vector3d> edges = tunnelEdges(d, &r);
+    const Eigen::Vector3d right_top = reference.tunnelFrame(edges[0]);
+    EXPECT_NEAR(right_top.y(), -0.5 * d.width_top_m, 1e-9);
+    EXPECT_NEAR(right_top.z(), d.height_m, 1e-9);
+    EXPECT_NEAR(reference.tunnelFrame(edges[3]).y(), 0.5 * d.width_bottom_m, 1e-9);
+    EXPECT_NEAR(reference.tunnelFrame(d.point + 2.0 * d.u_axis).x(), 2.0, 1e-9);
   }
 }
 
