@@ -33,7 +33,7 @@ namespace surface_teleop
 {
 namespace
 {
-struct TrueState
+struct OdometryState
 {
   double stamp_s = 0.0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
@@ -42,13 +42,13 @@ struct TrueState
 };
 
 // nav_msgs/Odometry: pose of child in header frame, twist in the child frame (base_link).
-TrueState fromOdometry(const nav_msgs::Odometry& msg)
+OdometryState fromOdometry(const nav_msgs::Odometry& msg)
 {
   const auto& p = msg.pose.pose.position;
   const auto& q = msg.pose.pose.orientation;
   const auto& v = msg.twist.twist.linear;
   const Eigen::Quaterniond q_map_base = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized();
-  TrueState s;
+  OdometryState s;
   s.stamp_s = msg.header.stamp.toSec();
   s.position = Eigen::Vector3d(p.x, p.y, p.z);
   s.velocity = q_map_base * Eigen::Vector3d(v.x, v.y, v.z);
@@ -165,7 +165,7 @@ private:
   void onEstimate(const nav_msgs::Odometry& msg)
   {
     writeTum("estimate", msg);
-    const TrueState estimate = fromOdometry(msg);
+    const OdometryState estimate = fromOdometry(msg);
     estimate_csv_ << estimate.stamp_s << ',' << estimate.position.x() << ','
                   << estimate.position.y() << ',' << estimate.position.z() << ','
                   << estimate.velocity.x() << ',' << estimate.velocity.y() << ','
@@ -177,7 +177,7 @@ private:
     writeTum("truth", msg);
     if (!has_status_)
       return;
-    const TrueState truth = fromOdometry(msg);
+    const OdometryState truth = fromOdometry(msg);
     if (const auto c = crossings_.add(truth.stamp_s, status_.active_subplane))
       crossings_csv_ << c->start_s << ',' << c->confirmed_s << ',' << c->from << ',' << c->to
                      << std::endl;
