@@ -98,8 +98,9 @@ struct ControllerConfig
   FailsafeConfig failsafe;
   // No odometry for this long: the odometry is lost (no setpoint, the failsafe's timer runs).
   double odometry_timeout_s = 0.2;
-  // Tunnel junction anticipation (an extension); the paper's sharp switch with radius 0.
-  SurfaceOptions anticipation{0.2, 0.2};
+  // Tunnel junction anticipation (an extension); the paper's sharp switch with radius 0 and
+  // no hysteresis.
+  SurfaceOptions anticipation{0.2, 0.2, 0.05};
 };
 
 // Checks every part; returns "" when valid, else "<part>.<field>: reason".
