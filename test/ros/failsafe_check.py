@@ -156,7 +156,8 @@ class FailsafeCheck(unittest.TestCase):
         self.fail("shut down while waiting for %s" % what)
 
     def fly_onto_the_surface(self):
-        self.wait_for(lambda s: s.odometry_ok, 30.0, "odometry")
+        # The controller's status can report odometry before this checker has its first pose.
+        self.wait_for(lambda s: s.odometry_ok and self.position is not None, 30.0, "odometry")
         with self.lock:
             self.ground_z = self.position[2]  # base_link on the ground
         self.action("takeoff")
