@@ -23,7 +23,8 @@ surface_teleop_core_library(sim SOURCES
 set_source_files_properties(src/sim/stereo_renderer.cpp src/sim/scene.cpp
                             PROPERTIES COMPILE_OPTIONS "-O3")
 
-foreach(test quadrotor_model setpoint_flag m100_autopilot imu_model odometry_noise_model)
+foreach(test quadrotor_model setpoint_flag m100_autopilot imu_model odometry_noise_model
+             height_sensors)
   surface_teleop_unit_test(sim_${test}_test SOURCES test/unit/sim_${test}_test.cpp
                            LIBS surface_teleop_sim)
 endforeach()

@@ -174,7 +174,8 @@ private:
 
   void onLaser(const sensor_msgs::Range::ConstPtr& msg)
   {
-    if (has_origin_)
+    // REP 117: a range outside the sensor's own [min_range, max_range] is no reading.
+    if (has_origin_ && msg->range >= msg->min_range && msg->range <= msg->max_range)
       estimator_.addLaserRange(toTime(msg->header.stamp), msg->range);
   }
 

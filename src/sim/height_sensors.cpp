@@ -30,7 +30,12 @@ double LaserRangefinder::measure(double height_above_floor_m, double roll_rad, d
   const double range = height_above_floor_m / tilt_cosine + config_.noise_m * normal_(rng_);
   if (range > config_.max_range_m)
     return std::numeric_limits<double>::infinity();
-  return std::max(range, config_.min_range_m);
+  // Nearer than the sensor can measure (on its skids the M100's sensor sits at the floor):
+  // REP 117's "too close", never a reading. A clamp to min_range_m would be a false height,
+  // and published as float32 it lands just above an estimator's double min_range.
+  if (range < config_.min_range_m)
+    return -std::numeric_limits<double>::infinity();
+  return range;
 }
 
 std::string validate(const Barometer::Config& c)

@@ -74,7 +74,9 @@ class MissionCheck(unittest.TestCase):
             self.assertGreaterEqual(loop["real_time_factor_achieved"],
                                     rospy.get_param("~min_real_time_share", 0.9) * asked,
                                     "the simulation could not keep the real-time factor asked")
-            self.assertLessEqual(loop["status_age_p99_s"], rospy.get_param("~max_status_age_s", 0.1),
+            # 10-18 ms on an idle machine; 150-220 ms while four builds shared the 2 cores, with
+            # the mission's figures unchanged: the bound catches a starved loop, not a busy one.
+            self.assertLessEqual(loop["status_age_p99_s"], rospy.get_param("~max_status_age_s", 0.25),
                                  "the controller's status lagged the simulated clock: it could not "
                                  "keep up at this real-time factor")
         self.assertGreaterEqual(metrics["mission_time_s"], rospy.get_param("~min_mission_time_s", 120.0))

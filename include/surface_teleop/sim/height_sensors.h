@@ -50,8 +50,8 @@ public:
   explicit LaserRangefinder(const Config& config);
 
   // Range along the body -z axis to a horizontal floor height_above_floor_m below, for a
-  // body tilted by (roll, pitch). +infinity when there is no return within max_range_m
-  // (REP 117).
+  // body tilted by (roll, pitch). +infinity when there is no return within max_range_m,
+  // -infinity when nearer than min_range_m (REP 117).
   double measure(double height_above_floor_m, double roll_rad, double pitch_rad);
 
   const Config& config() const
