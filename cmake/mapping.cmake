@@ -17,11 +17,23 @@ target_include_directories(surface_teleop_mapping PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_options(surface_teleop_mapping PRIVATE -O3 -march=x86-64-v3)
 target_compile_definitions(surface_teleop_mapping PUBLIC EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 
-# The warehouse frames along the cylinder mission's orbit and the mesh's accuracy, for the tests
-# and the benchmark only.
+# The warehouse frames along the cylinder mission's orbit and the mesh's accuracy against the
+# simulated scene, for the tests, the benchmark and the flight report (simulation only).
 surface_teleop_core_library(mapping_testing SOURCES src/mapping/mapping_evaluation.cpp
                             LIBS surface_teleop_mapping surface_teleop_sim surface_teleop_vision)
 target_compile_options(surface_teleop_mapping_testing PRIVATE -O3)
+# The flight report's map figures: a saved mesh against the scene along the flown trajectory.
+add_executable(map_accuracy src/tools/map_accuracy.cpp)
+target_link_libraries(map_accuracy surface_teleop_mapping_testing)
+set_target_properties(map_accuracy PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                      ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS map_accuracy RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+surface_teleop_unit_test(mapping_evaluation_test SOURCES test/unit/mapping_evaluation_test.cpp
+                         LIBS surface_teleop_mapping_testing)
+if(TARGET mapping_evaluation_test)
+  target_compile_definitions(mapping_evaluation_test PRIVATE
+                             SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 surface_teleop_unit_test(mapping_tsdf_test SOURCES test/unit/mapping_tsdf_test.cpp
                          LIBS surface_teleop_mapping)

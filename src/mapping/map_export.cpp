@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 
 namespace surface_teleop
 {
@@ -49,6 +50,61 @@ bool writePly(const BlockMesher& mesher, const std::string& path, ExportStats* s
   }
   stats->vertices = vertices;
   stats->triangles = triangles;
+  return true;
+}
+
+bool readPlyVertices(const std::string& path, std::vector<Eigen::Vector3f>* vertices,
+                     std::string* why)
+{
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+  {
+    *why = "cannot open " + path;
+    return false;
+  }
+  std::string line;
+  std::vector<std::string> header;
+  while (std::getline(in, line) && line != "end_header")
+    header.push_back(line);
+  // The layout writePly writes; anything else would be misread as floats.
+  std::size_t count = 0;
+  bool counted = false;
+  std::vector<std::string> vertex_properties;
+  bool in_vertex = false;
+  for (const std::string& h : header)
+  {
+    std::istringstream words(h);
+    std::string keyword, a, b;
+    words >> keyword >> a >> b;
+    if (keyword == "element")
+    {
+      in_vertex = a == "vertex" && !counted;
+      if (in_vertex)
+      {
+        count = std::stoul(b);
+        counted = true;
+      }
+    }
+    else if (keyword == "property" && in_vertex)
+      vertex_properties.push_back(a + " " + b);
+  }
+  const bool binary_le =
+      header.size() > 1 && header[0] == "ply" && header[1] == "format binary_little_endian 1.0";
+  if (line != "end_header" || !binary_le || !counted ||
+      vertex_properties != std::vector<std::string>{"float x", "float y", "float z"})
+  {
+    *why = path + " is not a binary little-endian PLY of float x y z vertices";
+    return false;
+  }
+  vertices->resize(count);
+  in.read(reinterpret_cast<char*>(vertices->data()),
+          static_cast<std::streamsize>(count * 3 * sizeof(float)));
+  if (static_cast<std::size_t>(in.gcount()) != count * 3 * sizeof(float))
+  {
+    *why = path + " ends before its " + std::to_string(count) + " vertices";
+    vertices->clear();
+    return false;
+  }
   return true;
 }
 

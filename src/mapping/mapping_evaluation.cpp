@@ -23,11 +23,10 @@ constexpr double kSampleStepM = 0.02;
 class VertexGrid
 {
 public:
-  explicit VertexGrid(const BlockMesher& mesher)
+  explicit VertexGrid(const std::vector<Eigen::Vector3f>& vertices)
   {
-    for (const auto& entry : mesher.meshes())
-      for (const Eigen::Vector3f& p : entry.second.triangles_m)
-        cells_[packIndex(cellOf(p.cast<double>()))].push_back(p);
+    for (const Eigen::Vector3f& p : vertices)
+      cells_[packIndex(cellOf(p.cast<double>()))].push_back(p);
   }
 
   bool anyWithin(const Eigen::Vector3d& p, double radius_m) const
@@ -151,31 +150,56 @@ MeshAccuracy evaluateMesh(const BlockMesher& mesher, const sim::Scene& scene,
                           const std::vector<MappingFrame>& frames, const std::string& structure,
                           double max_depth_m)
 {
+  std::vector<Eigen::Vector3f> vertices;
+  for (const auto& entry : mesher.meshes())
+    vertices.insert(vertices.end(), entry.second.triangles_m.begin(),
+                    entry.second.triangles_m.end());
+  return evaluateVertices(vertices, scene, frames, structure, max_depth_m);
+}
+
+MeshAccuracy evaluateVertices(const std::vector<Eigen::Vector3f>& vertices, const sim::Scene& scene,
+                              const std::vector<MappingFrame>& frames, const std::string& structure,
+                              double max_depth_m)
+{
   MeshAccuracy result;
   double sum_sq = 0.0;
   std::size_t near = 0;
   std::vector<double> object_sum_sq(scene.objectNames().size(), 0.0);
   std::vector<std::size_t> object_vertices(scene.objectNames().size(), 0);
-  for (const auto& entry : mesher.meshes())
-    for (const Eigen::Vector3f& p : entry.second.triangles_m)
+  // The nearest face, exactly, without measuring every face: a face's bounding box is never
+  // farther than the face, and the previous vertex's nearest face (a mesh's vertices come in
+  // neighbourhoods) gives a tight first bound.
+  const std::vector<sim::Face>& faces = scene.faces();
+  std::vector<Eigen::AlignedBox3d> boxes(faces.size());
+  for (std::size_t f = 0; f < faces.size(); ++f)
+    for (const Eigen::Vector3d& c : faces[f].corners_m)
+      boxes[f].extend(c);
+  std::size_t hint = 0;
+  for (const Eigen::Vector3f& vertex : vertices)
+  {
+    const Eigen::Vector3d p = vertex.cast<double>();
+    double d = faces.empty() ? std::numeric_limits<double>::infinity()
+                             : sim::distanceToFace(faces[hint], p);
+    std::size_t nearest = hint;
+    for (std::size_t f = 0; f < faces.size(); ++f)
     {
-      double d = std::numeric_limits<double>::infinity();
-      int object = 0;
-      for (const sim::Face& face : scene.faces())
+      if (f == hint || boxes[f].exteriorDistance(p) >= d)
+        continue;
+      const double to_face = sim::distanceToFace(faces[f], p);
+      if (to_face < d)
       {
-        const double to_face = sim::distanceToFace(face, p.cast<double>());
-        if (to_face < d)
-        {
-          d = to_face;
-          object = face.object;
-        }
+        d = to_face;
+        nearest = f;
       }
-      sum_sq += d * d;
-      near += d <= kNearM;
-      object_sum_sq[object] += d * d;
-      ++object_vertices[object];
-      ++result.vertices;
     }
+    hint = nearest;
+    const int object = faces.empty() ? 0 : faces[nearest].object;
+    sum_sq += d * d;
+    near += d <= kNearM;
+    object_sum_sq[object] += d * d;
+    ++object_vertices[object];
+    ++result.vertices;
+  }
   if (result.vertices > 0)
   {
     result.rms_m = std::sqrt(sum_sq / result.vertices);
@@ -191,7 +215,7 @@ MeshAccuracy evaluateMesh(const BlockMesher& mesher, const sim::Scene& scene,
     result.by_object.push_back({scene.objectNames()[i], object_vertices[i],
                                 std::sqrt(object_sum_sq[i] / object_vertices[i])});
 
-  const VertexGrid grid(mesher);
+  const VertexGrid grid(vertices);
   std::size_t covered = 0;
   for (const sim::Face& face : scene.faces())
   {
@@ -212,6 +236,57 @@ MeshAccuracy evaluateMesh(const BlockMesher& mesher, const sim::Scene& scene,
   if (result.seen_samples > 0)
     result.coverage = static_cast<double>(covered) / result.seen_samples;
   return result;
+}
+
+std::vector<MappingFrame> trueDepthViews(std::shared_ptr<const sim::Scene> scene,
+                                         const std::vector<Eigen::Isometry3d>& T_M_C)
+{
+  sim::StereoRenderer renderer(std::move(scene), sim::StereoRenderer::Config{});
+  const sim::StereoRenderer::Intrinsics k = renderer.intrinsics();
+  std::vector<MappingFrame> views;
+  cv::Mat radiance, depth;
+  for (const Eigen::Isometry3d& pose : T_M_C)
+  {
+    MappingFrame view;
+    view.T_M_C = pose;
+    view.depth.width_px = renderer.config().width_px;
+    view.depth.height_px = renderer.config().height_px;
+    view.depth.fx_px = k.fx_px;
+    view.depth.fy_px = k.fy_px;
+    view.depth.cx_px = k.cx_px;
+    view.depth.cy_px = k.cy_px;
+    renderer.renderView(pose, &radiance, &depth);
+    view.true_depth_m.assign(depth.ptr<float>(), depth.ptr<float>() + depth.total());
+    views.push_back(std::move(view));
+  }
+  return views;
+}
+
+bool verticalStructure(const sim::Scene& scene, const std::string& object,
+                       VerticalStructure* structure)
+{
+  const std::vector<std::string>& names = scene.objectNames();
+  const auto it = std::find(names.begin(), names.end(), object);
+  if (it == names.end())
+    return false;
+  const int index = static_cast<int>(it - names.begin());
+  Eigen::AlignedBox3d box;
+  for (const sim::Face& face : scene.faces())
+    if (face.object == index)
+      for (const Eigen::Vector3d& c : face.corners_m)
+        box.extend(c);
+  if (box.isEmpty())
+    return false;
+  structure->axis_m = box.center().head<2>();
+  structure->bottom_m = box.min().z();
+  structure->top_m = box.max().z();
+  structure->radius_m = 0.0;
+  for (const sim::Face& face : scene.faces())
+    if (face.object == index)
+      for (const Eigen::Vector3d& c : face.corners_m)
+        structure->radius_m =
+            std::max(structure->radius_m, (c.head<2>() - structure->axis_m).norm());
+  return true;
 }
 
 }  // namespace mapping

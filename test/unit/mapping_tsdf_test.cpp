@@ -266,6 +266,9 @@ TEST(MapExportTest, PlyAndOctomapReadBackWithTheFloorWhereItIs)
   in.seekg(0, std::ios::end);
   EXPECT_EQ(static_cast<std::size_t>(in.tellg() - body), vertices * 12 + faces * 13);
   EXPECT_EQ(faces, mesher.triangleCount());
+  std::vector<Eigen::Vector3f> read_back;
+  ASSERT_TRUE(readPlyVertices(ply, &read_back, &why)) << why;
+  EXPECT_EQ(read_back.size(), vertices);
 
   // The floor 2.4 m ahead is occupied, 25 cm above it (beyond the truncation band, in a block
   // the band reached) free.

@@ -6,8 +6,11 @@
 #include "surface_teleop/mapping/block_mesher.h"
 #include "surface_teleop/mapping/tsdf_map.h"
 
+#include <Eigen/Core>
+
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace surface_teleop
 {
@@ -26,6 +29,12 @@ struct ExportStats
 // written.
 bool writePly(const BlockMesher& mesher, const std::string& path, ExportStats* stats,
               std::string* why);
+
+// Reads back the vertices of a PLY written by writePly (binary little-endian, the vertex
+// element first with float x y z only). Returns false with *why set when the file cannot be read
+// or is not in that format.
+bool readPlyVertices(const std::string& path, std::vector<Eigen::Vector3f>* vertices,
+                     std::string* why);
 
 // Writes the map as an OctoMap at the map's voxel size: a voxel observed with at least
 // min_weight is occupied when the surface passes through it (|distance| below half its

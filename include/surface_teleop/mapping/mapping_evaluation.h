@@ -1,7 +1,8 @@
 // The mapper's test and benchmark data: depth frames of the simulated warehouse as the node
 // gets them (the simulator's stereo pair matched by the stereo_depth node's matcher) along the
-// cylinder mission's orbit, and the mesh's accuracy against the scene's true geometry.
-// For the tests and the benchmark only (links the simulator and the vision library).
+// cylinder mission's orbit, and the mesh's accuracy against the scene's true geometry. Also
+// the flight report's map figures (tools/map_accuracy: a saved mesh against the scene, along
+// the flown trajectory). Simulation only (links the simulator and the vision library).
 #pragma once
 
 #include "surface_teleop/mapping/block_mesher.h"
@@ -66,10 +67,32 @@ struct MeshAccuracy
 };
 
 // The mesh against `scene`; `structure` is the name prefix of the inspected objects
-// ("pillar"); `max_depth_m` the range a sample must be seen within.
+// ("pillar"); `max_depth_m` the range a sample must be seen within. `frames` need only their
+// pose, the depth image's intrinsics and the true depth.
 MeshAccuracy evaluateMesh(const BlockMesher& mesher, const sim::Scene& scene,
                           const std::vector<MappingFrame>& frames, const std::string& structure,
                           double max_depth_m);
+// The same on a mesh's vertices (e.g. read back from a saved PLY).
+MeshAccuracy evaluateVertices(const std::vector<Eigen::Vector3f>& vertices, const sim::Scene& scene,
+                              const std::vector<MappingFrame>& frames, const std::string& structure,
+                              double max_depth_m);
+
+// What the simulated camera (config/m100_sim.yaml's) saw from each left optical pose: the true
+// depth only (no matching), for the coverage of evaluateVertices along a flown trajectory.
+std::vector<MappingFrame> trueDepthViews(std::shared_ptr<const sim::Scene> scene,
+                                         const std::vector<Eigen::Isometry3d>& T_M_C);
+
+// A vertical structure's true section, for the detector's error: the centre of the object's
+// horizontal extent and the radius of the smallest circle about it holding its corners (a box
+// pillar's circumscribed radius). False when the scene has no object of that exact name.
+struct VerticalStructure
+{
+  Eigen::Vector2d axis_m = Eigen::Vector2d::Zero();
+  double radius_m = 0.0;
+  double bottom_m = 0.0, top_m = 0.0;
+};
+bool verticalStructure(const sim::Scene& scene, const std::string& object,
+                       VerticalStructure* structure);
 
 }  // namespace mapping
 }  // namespace surface_teleop
