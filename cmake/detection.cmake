@@ -31,6 +31,10 @@ surface_teleop_node(cylinder_detector SOURCES src/nodes/cylinder_detector_node.c
 surface_teleop_rostest_script(cylinder_detector
                               DEPENDS cylinder_detector surface_controller m100_sim stereo_depth
                                       ground_truth_localization)
-surface_teleop_rostest_script(cylinder_detector ARGS expect:=none test_scene:=no_pillar
-                              DEPENDS cylinder_detector surface_controller m100_sim stereo_depth
-                                      ground_truth_localization)
+# The scene without a pillar; with the rviz area its variant with the operator panel runs
+# instead (cmake/rviz.cmake).
+if(SURFACE_TELEOP_AREAS AND NOT "rviz" IN_LIST SURFACE_TELEOP_AREAS)
+  surface_teleop_rostest_script(cylinder_detector ARGS expect:=none test_scene:=no_pillar
+                                DEPENDS cylinder_detector surface_controller m100_sim stereo_depth
+                                        ground_truth_localization)
+endif()

@@ -26,6 +26,14 @@ surface_teleop_rostest_script(rviz_ground_station
                               DEPENDS surface_teleop_rviz_plugins surface_controller m100_sim
                                       ground_truth_localization)
 
+# The detector without a pillar, the operator panel in rviz under Xvfb: it says so.
+if(TARGET cylinder_detector)
+  surface_teleop_rostest_script(cylinder_detector ARGS expect:=none test_scene:=no_pillar panel:=true
+                                DEPENDS surface_teleop_rviz_plugins cylinder_detector
+                                        surface_controller m100_sim stereo_depth
+                                        ground_truth_localization)
+endif()
+
 # On-board side and ground station in two network namespaces joined by a veth pair (needs root).
 surface_teleop_rostest_script(two_hosts
                               DEPENDS surface_controller m100_sim ground_truth_localization

@@ -399,6 +399,14 @@ void OperatorPanel::showAnswer(Mission mission, const QString& text, bool succes
 
 void OperatorPanel::onCandidate(const SurfaceCandidate::ConstPtr& msg)
 {
+  // Each detection once in the log, as the box shows it (the stand-off box redraws it too).
+  if (!last_candidate_ || last_candidate_->id != msg->id)
+  {
+    const std::string shown = msg->type == SurfaceCandidate::TYPE_NONE
+                                  ? msg->status
+                                  : "candidate " + std::to_string(msg->id) + ": " + msg->status;
+    ROS_INFO("surface_teleop/OperatorPanel: Detected cylinder: %s", shown.c_str());
+  }
   last_candidate_ = msg;
   const bool found = msg->type != SurfaceCandidate::TYPE_NONE;
   if (found && !standoff_set_by_operator_)

@@ -11,7 +11,11 @@ expect=pillar (the warehouse, MAV landed at the cylinder mission's start):
   surface becomes the paper's cylinder: axis at the pillar, radius 4.5 m, 7 m high from 1 m.
 expect=none (a scene without a pillar): three detections, none a cylinder, the status says there
 is no pillar, and ~accept refuses (nothing sent).
+panel=true: rviz with the ground station's config runs too (under its own Xvfb), and its
+operator panel's Detected cylinder box says what the detector found ("no pillar: ..." without a
+pillar, the candidate with one), as its log shows.
 """
+import os
 import math
 import sys
 import threading
@@ -25,6 +29,9 @@ from std_srvs.srv import Trigger
 from surface_teleop.msg import ControllerStatus, SurfaceCandidate
 from surface_teleop.srv import AcceptCandidate
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rviz_session import RvizSession  # noqa: E402
+
 PILLAR_AXIS = (0.0, 0.0)
 PILLAR_RADIUS = math.sqrt(0.5)
 # The issue asks for 5 cm; on this path (m100_sim's camera, stereo_depth, the tf of the
@@ -33,6 +40,7 @@ PILLAR_RADIUS = math.sqrt(0.5)
 # "Measured"): 15 cm here catches a regression; the 5 cm target is not met.
 AXIS_TOLERANCE_M = 0.15
 START_SURFACE = {"point": [3.0, 3.0, 1.0], "radius": 2.0, "height": 3.0}
+PANEL_SAYS = "surface_teleop/OperatorPanel: Detected cylinder: "
 
 
 class CylinderDetectorTest(unittest.TestCase):
@@ -46,6 +54,26 @@ class CylinderDetectorTest(unittest.TestCase):
                          queue_size=10)
         rospy.Subscriber("/surface_controller/status", ControllerStatus, self.on_status,
                          queue_size=1)
+        self.panel = None
+        if rospy.get_param("~panel", False):
+            self.panel = RvizSession(rospy.get_param("~rviz_config"), "/cylinder_detector_panel")
+            self.panel.start()
+
+    def tearDown(self):
+        if self.panel:
+            self.panel.stop()
+
+    def check_panel_says(self, text):
+        """The operator panel's Detected cylinder box shows `text` (its log line of it)."""
+        if not self.panel:
+            return
+        deadline = time.time() + 90.0  # rviz's start with software rendering
+        while time.time() < deadline and PANEL_SAYS + text not in self.panel.log():
+            self.assertTrue(self.panel.running(), "rviz exited:\n" + self.panel.log()[-3000:])
+            time.sleep(0.5)
+        shown = [line for line in self.panel.log().splitlines() if PANEL_SAYS in line]
+        print("[cylinder_detector] the panel showed: %s" % shown)
+        self.assertIn(PANEL_SAYS + text, self.panel.log(), "the panel did not show '%s'" % text)
 
     def on_cloud(self, msg):
         with self.lock:
@@ -106,6 +134,7 @@ class CylinderDetectorTest(unittest.TestCase):
         self.assertEqual(candidate.shape, SurfaceCandidate.SHAPE_SQUARE, candidate.status)
         self.assertTrue(candidate.good_fit, candidate.status)
         self.assertAlmostEqual(candidate.surface_radius, candidate.radius + 3.79, places=6)
+        self.check_panel_says("candidate ")
 
         # Reject: the surface stays what the controller started with.
         answer = reject()
@@ -151,6 +180,7 @@ class CylinderDetectorTest(unittest.TestCase):
               (len(kinds), last.status))
         self.assertNotIn(SurfaceCandidate.TYPE_CYLINDER, kinds)
         self.assertIn("no pillar", last.status)
+        self.check_panel_says("no pillar")
         answer = accept(id=0, standoff=0.0)
         self.assertFalse(answer.success, answer.message)
         self.assertEqual(self.controller_surface()["radius"], START_SURFACE["radius"])

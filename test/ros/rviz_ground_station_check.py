@@ -3,18 +3,17 @@
 
 Starts Xvfb on a display it picks (-displayfd: never one in use), then rviz with the ground
 station's config on the running simulation (test/ros/rviz_ground_station.test flies the cylinder
-mission). Once the MAV is tele-operated on the surface it takes a screenshot of the screen and
-checks what an operator would notice: rviz is up, the panel plugin was created and receives the
-controller's status, every display of the config subscribed to its topic, a panel button calls
+mission from the ground). Once the MAV is tele-operated on the surface it takes a screenshot of
+the screen and checks what an operator would notice: rviz is up, the panel plugin was created and
+receives the controller's status, its Detected cylinder box showed the accepted candidate, every
+display of the config subscribed to its topic, a panel button calls
 the controller and shows its answer, rviz reported no load error, and the 3D view actually
 shows something. Everything it started is stopped at the end.
 """
 import os
 import re
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
 import unittest
 
@@ -23,8 +22,8 @@ import rospy
 import rostest
 from surface_teleop.msg import ControllerStatus
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
-from process_group import stop_group  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rviz_session import RvizSession  # noqa: E402
 
 # Topics the config's displays and the panel subscribe to (config/rviz/ground_station.rviz).
 EXPECTED_SUBSCRIPTIONS = [
@@ -38,6 +37,9 @@ EXPECTED_SUBSCRIPTIONS = [
 ]
 PANEL_CREATED = "surface_teleop/OperatorPanel: watching /surface_controller/status"
 PANEL_RECEIVING = "surface_teleop/OperatorPanel: receiving /surface_controller/status"
+# The mission starts on the ground: the panel's Detected cylinder box shows the accepted candidate
+# (latched: whenever rviz starts).
+PANEL_CANDIDATE = "surface_teleop/OperatorPanel: Detected cylinder: candidate "
 TAKEOFF_REFUSED = ("surface_teleop/OperatorPanel: /surface_controller/takeoff: refused: "
                    "take-off needs IDLE")
 # rviz's own messages when a plugin, display or config cannot be loaded.
@@ -77,50 +79,19 @@ class RvizGroundStation(unittest.TestCase):
         self.config = rospy.get_param("~config")
         self.screenshot = rospy.get_param("~screenshot")
         self.teleop_s = rospy.get_param("~teleop_before_screenshot_s", 12.0)
-        self.workdir = tempfile.mkdtemp(prefix="rviz_ground_station_")
-        self.xvfb = None
-        self.rviz = None
+        self.session = RvizSession(self.config, RVIZ_NODE)
+        self.workdir = self.session.workdir
         self.status = None
         rospy.Subscriber("/surface_controller/status", ControllerStatus, self.on_status)
 
     def tearDown(self):
-        stop_group(self.rviz, grace_s=10.0)
-        stop_group(self.xvfb, grace_s=10.0)
-        shutil.rmtree(self.workdir, ignore_errors=True)
+        self.session.stop()
 
     def on_status(self, msg):
         self.status = msg
 
-    def start_xvfb(self):
-        read_fd, write_fd = os.pipe()
-        self.xvfb = subprocess.Popen(
-            ["Xvfb", "-displayfd", str(write_fd), "-screen", "0", "1280x800x24", "-nolisten", "tcp"],
-            pass_fds=(write_fd,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-            start_new_session=True)
-        os.close(write_fd)
-        with os.fdopen(read_fd) as f:
-            number = f.readline().strip()
-        self.assertTrue(number.isdigit(), "Xvfb did not report its display")
-        return ":" + number
-
-    def start_rviz(self, display):
-        # rviz keeps its recent-config list in $HOME/.rviz: not in the user's home. Its log goes
-        # to a file, which rosconsole would otherwise buffer until exit.
-        env = dict(os.environ, DISPLAY=display, LIBGL_ALWAYS_SOFTWARE="1", HOME=self.workdir,
-                   ROSCONSOLE_STDOUT_LINE_BUFFERED="1")
-        self.rviz_log_path = os.path.join(self.workdir, "rviz.log")
-        log = open(self.rviz_log_path, "w")
-        # The panel signs its actions with key 2 of the key file sim.launch created.
-        auth = ["_auth/key_file:=" + rospy.get_param("/command_link/key_file"), "_auth/key_id:=2"]
-        self.rviz = subprocess.Popen(
-            ["rosrun", "rviz", "rviz", "-d", self.config, "__name:=" + RVIZ_NODE.lstrip("/")]
-            + auth,
-            env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-        log.close()
-
     def rviz_log(self):
-        with open(self.rviz_log_path) as f:
-            return f.read()
+        return self.session.log()
 
     def wait_until(self, condition, limit_s, what):
         """Waits (wall time: bounds a failing test, measures nothing) for condition()."""
@@ -128,8 +99,8 @@ class RvizGroundStation(unittest.TestCase):
         while time.time() < end and not rospy.is_shutdown():
             if condition():
                 return
-            self.assertIsNone(self.rviz.poll(), "rviz exited while waiting for %s:\n%s"
-                              % (what, self.rviz_log()[-3000:]))
+            self.assertTrue(self.session.running(), "rviz exited while waiting for %s:\n%s"
+                            % (what, self.rviz_log()[-3000:]))
             time.sleep(0.2)
         self.fail("timed out waiting for %s; rviz said:\n%s" % (what, self.rviz_log()[-3000:]))
 
@@ -138,8 +109,7 @@ class RvizGroundStation(unittest.TestCase):
         return {topic for topic, nodes in subscribers if RVIZ_NODE in nodes}
 
     def test_rviz_shows_the_ground_station(self):
-        display = self.start_xvfb()
-        self.start_rviz(display)
+        display = self.session.start()
         self.wait_until(lambda: PANEL_RECEIVING in self.rviz_log(), 60.0,
                         "the operator panel to receive the controller's status")
         self.assertIn(PANEL_CREATED, self.rviz_log())
@@ -150,6 +120,7 @@ class RvizGroundStation(unittest.TestCase):
         self.wait_until(lambda: self.status is not None
                         and self.status.state == ControllerStatus.STATE_TELEOP, 240.0,
                         "the scripted operator to fly on the surface (TELEOP)")
+        self.assertIn(PANEL_CANDIDATE, self.rviz_log(), "the panel showed no detected cylinder")
         end = rospy.get_time() + self.teleop_s
         self.wait_until(lambda: rospy.get_time() >= end, 120.0, "some tele-operation")
 
@@ -160,7 +131,7 @@ class RvizGroundStation(unittest.TestCase):
         subprocess.run(["convert", self.screenshot, "-depth", "8", "ppm:" + ppm], check=True,
                        timeout=60)
         rospy.loginfo("screenshot: %s", self.screenshot)
-        self.assertIsNone(self.rviz.poll(), "rviz died")
+        self.assertTrue(self.session.running(), "rviz died")
 
         # A panel button pressed as an operator would (its Alt+T mnemonic, keyboard focus on
         # rviz): take-off while tele-operating must come back refused, with the controller's
