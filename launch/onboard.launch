@@ -28,6 +28,7 @@
   <arg name="mapping" default="true"
        doc="tsdf_mapper on stereo_depth's disparity (needs perception): /map/mesh, ~save_map"/>
   <arg name="mapper_config" default="$(find surface_teleop)/config/tsdf_mapper.yaml"/>
+  <arg name="map_directory" default="" doc="where tsdf_mapper's ~save_map writes; empty: the config's"/>
   <arg name="auth" default="true"
        doc="authenticated command link (doc/command_link.md); false: anyone on the network commands"/>
   <arg name="key_file" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/surface_teleop/command_link.key')"
@@ -64,6 +65,7 @@
   <node if="$(eval str(mapping).lower() == 'true' and str(perception).lower() == 'true')"
         pkg="surface_teleop" type="tsdf_mapper" name="tsdf_mapper" output="screen">
     <rosparam command="load" file="$(arg mapper_config)"/>
+    <param if="$(eval map_directory != '')" name="save_directory" value="$(arg map_directory)"/>
   </node>
 
   <node if="$(eval str(perception).lower() == 'true' and str(detector).lower() == 'true')" pkg="surface_teleop" type="cylinder_detector"

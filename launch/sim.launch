@@ -16,6 +16,11 @@
   <arg name="output_dir" default="" doc="where flight_evaluator and the operator write the run"/>
   <arg name="real_time_factor" default="1.0"/>
   <arg name="perception" default="true" doc="stereo depth (and the camera's rendering) on"/>
+  <arg name="detect" default="$(eval scenario == 'cylinder' and str(perception).lower() == 'true')"
+       doc="start on the ground: the scripted operator accepts cylinder_detector's candidate before
+            take-off (needs perception); false: fly surface_file as given"/>
+  <arg name="mapping" default="true" doc="tsdf_mapper (needs perception); its map is saved to
+       output_dir after the segments"/>
   <arg name="joystick" default="true" doc="with scenario:=none, start ground_station_joystick"/>
   <arg name="input" default="joystick" doc="its input: joystick | sbus | keyboard"/>
   <arg name="device" default="" doc="its device (default /dev/input/js0, /dev/ttyUSB0)"/>
@@ -42,6 +47,9 @@
     <arg name="controller_config" value="$(arg controller_config)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="perception" value="$(arg perception)"/>
+    <arg name="detector" value="$(arg detect)"/>
+    <arg name="mapping" value="$(arg mapping)"/>
+    <arg name="map_directory" value="$(arg output_dir)"/>
     <arg name="initial_pose_file" value="$(arg initial_pose_file)"/>
     <arg name="auth" value="$(arg auth)"/>
     <arg name="key_file" value="$(arg key_file)"/>
@@ -51,6 +59,8 @@
         name="scripted_operator" output="screen">
     <rosparam command="load" file="$(arg scenario_file)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
+    <param name="detect_surface" value="$(arg detect)"/>
+    <param name="save_map" value="$(eval output_dir != '' and str(mapping).lower() == 'true' and str(perception).lower() == 'true')"/>
     <param name="auth/enabled" value="$(arg auth)"/>
     <param name="auth/key_file" value="$(arg key_file)"/>
     <param name="auth/key_id" value="1"/>

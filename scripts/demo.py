@@ -7,8 +7,12 @@ operator, headless, and writes a report (the paper's Figures 9-11 and a summary)
 
 By default the MAV flies on what it sees: stereo visual odometry fused with the IMU and the
 height sensors by the state estimator, with stereo depth running, at real time (1.0; the
-camera is rendered at 20 Hz of sim time). --localization ground_truth flies on the
-simulator's truth with nothing rendered, at 2x by default.
+camera is rendered at 20 Hz of sim time). The cylinder mission then starts on the ground facing
+the pillar: the cylinder_detector proposes it, the scripted operator accepts it (the panel's
+Accept), the MAV takes off and inspects the accepted surface while tsdf_mapper maps it; the
+report adds the detection error, the map's accuracy and a picture of the mesh.
+--localization ground_truth flies on the simulator's truth with nothing rendered, at 2x by
+default, around the given surface.
 """
 import argparse
 import json
@@ -36,9 +40,10 @@ def phases(run_dir):
 
 def fly(scenario, run_dir, localization, rtf, timeout_s):
     os.makedirs(run_dir, exist_ok=True)
-    for name in ("flight.csv", "timeline.json", "metrics.json", "truth.tum", "estimate.tum", "vo.tum",
-                 "estimate.csv", "localization.png"):
-        if os.path.exists(os.path.join(run_dir, name)):
+    for name in os.listdir(run_dir):
+        if name in ("flight.csv", "timeline.json", "metrics.json", "truth.tum", "estimate.tum", "vo.tum",
+                    "estimate.csv", "localization.png", "detection.json", "map_accuracy.json",
+                    "mesh.png") or name.startswith("tsdf_map_"):
             os.remove(os.path.join(run_dir, name))
     log = open(os.path.join(run_dir, "launch.log"), "w")
     cmd = ["roslaunch", "surface_teleop", "sim.launch", "scenario:=" + scenario,

@@ -4,16 +4,19 @@
 Reads a run directory written by flight_evaluator and scripted_operator (flight.csv,
 outline.csv, timeline.json, and the trajectories truth.tum / estimate.tum / vo.tum) and writes
 metrics.json, indicators.png, trajectory.png, localization.png (when the MAV flew on visual
-odometry) and summary.md there. Usable as a module: compute_metrics(run_dir) returns the
-metrics dict.
+odometry) and summary.md there. A mission from the ground (detection.json: the candidate the
+operator accepted) adds the detection error, the distance to the accepted surface, and, with the
+map tsdf_mapper saved, the map's accuracy (map_accuracy.json) and mesh.png. Usable as a module:
+compute_metrics(run_dir) returns the metrics dict.
 
-    /usr/bin/python3 scripts/flight_report.py RUN_DIR [--title TITLE]
+    /usr/bin/python3 scripts/flight_report.py RUN_DIR [--title TITLE] [--scene FILE]
 """
 import argparse
 import csv
 import json
 import math
 import os
+import subprocess
 import sys
 
 import numpy as np
@@ -102,7 +105,204 @@ def rising_edges(mask, t, min_gap_s=0.5):
     return count
 
 
-def compute_metrics(run_dir, scenario=None):
+# --- the mission from the ground: the detected surface and the map -------------------------
+PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULT_SCENE = os.path.join(PACKAGE_DIR, "config", "scenes", "warehouse.yaml")
+
+
+def load_detection(run_dir):
+    """The scripted operator's record of the accepted candidate, or None (surface given)."""
+    path = os.path.join(run_dir, "detection.json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
+
+
+def cylinder_bounds_excess(z, surface):
+    """How far beyond a virtual cylinder's height range (doc/surfaces.md), 0 inside."""
+    h = z - surface["point"][2]
+    return np.maximum(0.0, np.maximum(-h, h - surface["height"]))
+
+
+def cylinder_distance(x, y, z, surface):
+    """Distance to a virtual cylinder: radial, and beyond its height range."""
+    px, py, _ = surface["point"]
+    rho = np.hypot(x - px, y - py)
+    return np.hypot(rho - surface["radius"], cylinder_bounds_excess(z, surface))
+
+
+def map_accuracy_tool():
+    from catkin.find_in_workspaces import find_in_workspaces
+    found = find_in_workspaces(search_dirs=["libexec"], project="surface_teleop", path="map_accuracy",
+                               first_match_only=True)
+    if not found:
+        raise OSError("map_accuracy is not built (cmake/mapping.cmake)")
+    return found[0]
+
+
+def saved_mesh(run_dir, timeline):
+    """The PLY tsdf_mapper's ~save_map wrote (its answer is in the timeline), or None."""
+    message = (timeline or {}).get("map", "")
+    if ".ply" not in message:
+        return None
+    path = message[:message.index(".ply") + 4]
+    return path if os.path.exists(path) else None
+
+
+def structure_and_map(run_dir, timeline, scene, origin, structure="pillar"):
+    """Runs tools/map_accuracy (cached in map_accuracy.json): the structure's true axis and
+    radius, and with a saved mesh the vertex RMS to the true scene and the coverage of the
+    structure seen within 5 cm."""
+    cache = os.path.join(run_dir, "map_accuracy.json")
+    ply = saved_mesh(run_dir, timeline)
+    if os.path.exists(cache) and (ply is None or os.path.getmtime(cache) >= os.path.getmtime(ply)):
+        with open(cache) as f:
+            return json.load(f)
+    cmd = [map_accuracy_tool(), "--scene", scene, "--origin", origin, "--structure", structure]
+    if ply:
+        cmd += ["--ply", ply, "--trajectory", os.path.join(run_dir, "truth.tum")]
+    done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=600)
+    if done.returncode != 0:
+        raise ValueError(done.stderr.strip() or "map_accuracy failed")
+    result = json.loads(done.stdout)
+    result["ply"] = ply
+    with open(cache, "w") as f:
+        json.dump(result, f, indent=1)
+    return result
+
+
+def detection_metrics(detection, truth):
+    """The accepted candidate against the structure's truth, as the operator would want it."""
+    c = detection["candidate"]
+    axis = truth["structure_truth"]["axis_m"]
+    out = {
+        "axis_error_m": float(math.hypot(c["axis_point"][0] - axis[0], c["axis_point"][1] - axis[1])),
+        "axis_error_xy_m": [c["axis_point"][0] - axis[0], c["axis_point"][1] - axis[1]],
+        "radius_m": c["radius_m"],
+        "true_radius_m": truth["structure_truth"]["radius_m"],
+        "radius_error_m": float(c["radius_m"] - truth["structure_truth"]["radius_m"]),
+        "inlier_share": c["inlier_share"],
+        "rms_residual_m": c["rms_residual_m"],
+        "status": c["status"],
+        "rejected_before": len(detection.get("rejected", [])),
+        "accepted_surface": detection["accepted_surface"],
+        # Sim time from the first stereo cloud to the candidate, and of the whole detect phase
+        # (from the operator's start to the candidate on the panel).
+        "detect_phase_s": float(detection["candidate_seen"] - detection["detect_start"]),
+    }
+    if detection.get("first_cloud_stamp") is not None:
+        out["time_to_candidate_s"] = float(c["stamp"] - detection["first_cloud_stamp"])
+    return out
+
+
+def distance_shares(d, w):
+    total = w.sum()
+    return {"under_5cm": float(w[d < 0.05].sum() / total), "under_10cm": float(w[d < 0.10].sum() / total),
+            "p95_m": float(np.percentile(d, 95)), "max_m": float(d.max()),
+            "mean_m": float(np.average(d, weights=w))}
+
+
+def read_ply_triangles(path):
+    """The triangles of a PLY written by tsdf_mapper (binary, float x y z, 3 vertices each)."""
+    with open(path, "rb") as f:
+        count = 0
+        while True:
+            raw = f.readline()
+            if not raw:
+                raise ValueError("%s has no end_header" % path)
+            line = raw.decode("ascii", "replace").strip()
+            if line.startswith("element vertex"):
+                count = int(line.split()[2])
+            if line == "end_header":
+                break
+        vertices = np.frombuffer(f.read(12 * count), dtype="<f4").reshape(-1, 3)
+    return vertices[: len(vertices) // 3 * 3].reshape(-1, 3, 3)
+
+
+def plot_mesh(run_dir, ply, title, max_triangles=150000):
+    """mesh.png: the saved mesh near the structure (headless matplotlib), shaded by height,
+    a perspective and a top view."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    tri = read_ply_triangles(ply)
+    centre = tri.mean(axis=1)
+    # The inspected area: within 8 m of the axis (the warehouse's far walls would dwarf it).
+    keep = np.hypot(centre[:, 0], centre[:, 1]) < 8.0
+    tri, centre = tri[keep], centre[keep]
+    if len(tri) > max_triangles:
+        tri = tri[np.random.default_rng(0).choice(len(tri), max_triangles, replace=False)]
+        centre = tri.mean(axis=1)
+    colours = plt.cm.viridis(np.clip(centre[:, 2] / 8.0, 0.0, 1.0))
+    fig = plt.figure(figsize=(13, 6))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    ax.add_collection3d(Poly3DCollection(tri, facecolors=colours, edgecolors="none", linewidths=0))
+    ax.set_xlim(-8, 8)
+    ax.set_ylim(-8, 8)
+    ax.set_zlim(0, 8)
+    ax.set_box_aspect((2, 2, 1))
+    ax.view_init(elev=25, azim=-140)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.set_title("%s: TSDF mesh (%d triangles within 8 m)" % (title, keep.sum()))
+    ax2 = fig.add_subplot(1, 2, 2)
+    order = np.argsort(centre[:, 2])
+    ax2.scatter(centre[order, 0], centre[order, 1], c=centre[order, 2], s=0.3, cmap="viridis",
+                vmin=0.0, vmax=8.0)
+    ax2.set_aspect("equal")
+    ax2.set_xlim(-8, 8)
+    ax2.set_ylim(-8, 8)
+    ax2.set_xlabel("x (m)")
+    ax2.set_ylabel("y (m)")
+    ax2.set_title("top view (colour: height, 0-8 m)")
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "mesh.png"), dpi=100)
+    plt.close(fig)
+
+
+def ground_start_markdown(metrics):
+    lines = []
+    det = metrics.get("detection")
+    if det:
+        s = det["accepted_surface"]
+        lines += ["### Detection before take-off", "",
+                  "The scripted operator accepted the cylinder_detector's candidate through the "
+                  "detector's ~accept (the panel's Accept): \"%s\"." % det["status"], "",
+                  "| detection | this run |", "|---|---|",
+                  "| axis error (vs the true pillar) | %.1f cm (x %+.1f, y %+.1f) |"
+                  % (100 * det["axis_error_m"], 100 * det["axis_error_xy_m"][0], 100 * det["axis_error_xy_m"][1]),
+                  "| radius (circumscribed) | %.3f m (true %.3f m, error %+.1f cm) |"
+                  % (det["radius_m"], det["true_radius_m"], 100 * det["radius_error_m"]),
+                  "| fit | %.0f %% inliers, RMS %.1f cm |" % (100 * det["inlier_share"], 100 * det["rms_residual_m"]),
+                  "| time to candidate (from the first cloud, sim) | %s |"
+                  % ("%.2f s" % det["time_to_candidate_s"] if "time_to_candidate_s" in det else "-"),
+                  "| detect phase (operator start to candidate, sim) | %.2f s |" % det["detect_phase_s"],
+                  "| accepted surface | cylinder r %.3f m, h %.1f m, axis (%.3f, %.3f) from z %.2f m |"
+                  % (s["radius"], s["height"], s["point"][0], s["point"][1], s["point"][2]), ""]
+        t = metrics.get("distance_to_true_surface")
+        if t:
+            lines += ["The indicators above are the distance to the accepted surface (what the MAV "
+                      "flies). Against the virtual cylinder around the true pillar (the detection "
+                      "error included): %.1f %% of time under 5 cm, %.1f %% under 10 cm, max %.1f cm."
+                      % (100 * t["under_5cm"], 100 * t["under_10cm"], 100 * t["max_m"]), ""]
+    m = metrics.get("map")
+    if m and "rms_m" in m:
+        lines += ["### Map (tsdf_mapper, saved after the segments)", "",
+                  "| map | this run |", "|---|---|",
+                  "| vertex RMS distance to the true scene | %.2f cm (%d vertices, %.1f %% within 5 cm) |"
+                  % (100 * m["rms_m"], m["vertices"], 100 * m["within_5cm"]),
+                  "| pillar surface seen (<= 6 m) with a vertex within 5 cm | %.1f %% of %d samples |"
+                  % (100 * m["coverage_5cm"], m["seen_samples"]), "",
+                  "![mesh](mesh.png)", ""]
+    return "\n".join(lines)
+
+
+def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
     data = load_flight(run_dir)
     timeline = load_timeline(run_dir)
     scenario = scenario or (timeline or {}).get("scenario", "unknown")
@@ -114,6 +314,17 @@ def compute_metrics(run_dir, scenario=None):
     w = weights(t)
     total = w.sum()
     d = data["distance_true"][sel]
+    detection = load_detection(run_dir)
+    true_surface_d = None
+    outside = data["outside_bounds"][sel]
+    if detection and detection["accepted_surface"].get("type") == "cylinder":
+        # The MAV flies the accepted surface: the paper's indicators are the distance to it (and
+        # its fences the bounds); the evaluator's distance (to the virtual cylinder around the
+        # true pillar) is kept beside.
+        true_surface_d, true_outside = d, outside
+        accepted = detection["accepted_surface"]
+        d = cylinder_distance(data["x"][sel], data["y"][sel], data["z"][sel], accepted)
+        outside = cylinder_bounds_excess(data["z"][sel], accepted)
     v_ref_h = np.stack([data["v_des_x"][sel], data["v_des_y"][sel]], axis=1)
     v_h = np.stack([data["vx"][sel], data["vy"][sel]], axis=1)
     horizontal_error = np.linalg.norm(v_ref_h - v_h, axis=1)
@@ -130,7 +341,7 @@ def compute_metrics(run_dir, scenario=None):
             "p95_m": float(np.percentile(d, 95)),
             "max_m": float(d.max()),
             "mean_m": float(np.average(d, weights=w)),
-            "max_outside_bounds_m": float(data["outside_bounds"][sel].max()),
+            "max_outside_bounds_m": float(outside.max()),
         },
         # What the paper could plot: the distance the controller computed from its own estimate.
         "distance_from_estimate": {
@@ -162,6 +373,16 @@ def compute_metrics(run_dir, scenario=None):
         }
     if scenario in PAPER:
         metrics["paper"] = PAPER[scenario]
+    if true_surface_d is not None:
+        metrics["distance_to_true_surface"] = dict(distance_shares(true_surface_d, w),
+                                                   max_outside_bounds_m=float(true_outside.max()))
+    if detection or saved_mesh(run_dir, timeline):
+        truth = structure_and_map(run_dir, timeline, scene, scenario)
+        if detection:
+            metrics["detection"] = detection_metrics(detection, truth)
+        if "rms_m" in truth:
+            metrics["map"] = {k: truth[k] for k in ("vertices", "rms_m", "within_5cm", "views",
+                                                    "seen_samples", "coverage_5cm", "by_object", "ply")}
     localization = localization_report.compute(run_dir, (t0, t1))
     if localization is not None:
         metrics["localization"] = localization_report.public(localization)
@@ -196,7 +417,15 @@ def plot(run_dir, metrics, title):
                 if kind[start] in INPUT_COLOURS:
                     ax.axvspan(t[start], t[i - 1], color=INPUT_COLOURS[kind[start]], lw=0)
                 start = i
-    axes[0].plot(t, 100 * data["distance_true"][sel], "k", lw=0.8, label="distance (truth)")
+    detection = load_detection(run_dir)
+    if "distance_to_true_surface" in metrics:
+        x, y, z = data["x"][sel], data["y"][sel], data["z"][sel]
+        axes[0].plot(t, 100 * cylinder_distance(x, y, z, detection["accepted_surface"]), "k", lw=0.8,
+                     label="distance to the accepted surface (truth)")
+        axes[0].plot(t, 100 * data["distance_true"][sel], color="tab:brown", lw=0.6, alpha=0.8,
+                     label="distance to the true pillar's surface")
+    else:
+        axes[0].plot(t, 100 * data["distance_true"][sel], "k", lw=0.8, label="distance (truth)")
     if "_localization" in metrics:
         axes[0].plot(t, 100 * np.abs(data["distance_estimated"][sel]), color="tab:purple", lw=0.6,
                      alpha=0.8, label="distance (from the estimate)")
@@ -266,6 +495,8 @@ def plot(run_dir, metrics, title):
     plt.close(fig)
     if "_localization" in metrics:
         localization_report.plot(run_dir, metrics["_localization"], t0)
+    if metrics.get("map", {}).get("ply"):
+        plot_mesh(run_dir, metrics["map"]["ply"], title)
 
 
 def summary_markdown(metrics, title):
@@ -297,6 +528,7 @@ def summary_markdown(metrics, title):
              "| indicator | this run | paper (real flight) |", "|---|---|---|"]
     lines += ["| %s | %s | %s |" % r for r in rows]
     lines += ["", "![indicators](indicators.png)", "", "![trajectory](trajectory.png)", ""]
+    lines += [ground_start_markdown(metrics)]
     if "localization" in metrics:
         lines += [localization_report.markdown(metrics["localization"])]
     return "\n".join(lines)
@@ -307,8 +539,11 @@ def main():
     parser.add_argument("run_dir")
     parser.add_argument("--title", default=None)
     parser.add_argument("--scenario", default=None)
+    parser.add_argument("--scene", default=DEFAULT_SCENE,
+                        help="the simulated scene (its origin: the scenario), for the detection's and "
+                             "the map's truth")
     args = parser.parse_args()
-    metrics = compute_metrics(args.run_dir, args.scenario)
+    metrics = compute_metrics(args.run_dir, args.scenario, args.scene)
     title = args.title or metrics["scenario"]
     with open(os.path.join(args.run_dir, "metrics.json"), "w") as f:
         json.dump(public(metrics), f, indent=2)
