@@ -182,6 +182,9 @@ def detection_metrics(detection, truth):
         "radius_m": c["radius_m"],
         "true_radius_m": truth["structure_truth"]["radius_m"],
         "radius_error_m": float(c["radius_m"] - truth["structure_truth"]["radius_m"]),
+        # The detected floor (the axis point's height) against the structure's true bottom: the
+        # virtual cylinder's fences move with it.
+        "floor_error_m": float(c["axis_point"][2] - truth["structure_truth"]["bottom_m"]),
         "inlier_share": c["inlier_share"],
         "rms_residual_m": c["rms_residual_m"],
         "status": c["status"],
@@ -220,9 +223,10 @@ def read_ply_triangles(path):
     return vertices[: len(vertices) // 3 * 3].reshape(-1, 3, 3)
 
 
-def plot_mesh(run_dir, ply, title, max_triangles=150000):
-    """mesh.png: the saved mesh near the structure (headless matplotlib), shaded by height,
-    a perspective and a top view."""
+def plot_mesh(run_dir, ply, title, metrics, max_triangles=150000):
+    """mesh.png: the saved mesh near the structure (headless matplotlib), coloured by height: a
+    perspective, and a top view of what stands between the floor and the roof (the section),
+    with the pillar's true section and the accepted pillar's circle."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -250,15 +254,26 @@ def plot_mesh(run_dir, ply, title, max_triangles=150000):
     ax.set_zlabel("z (m)")
     ax.set_title("%s: TSDF mesh (%d triangles within 8 m)" % (title, keep.sum()))
     ax2 = fig.add_subplot(1, 2, 2)
-    order = np.argsort(centre[:, 2])
-    ax2.scatter(centre[order, 0], centre[order, 1], c=centre[order, 2], s=0.3, cmap="viridis",
-                vmin=0.0, vmax=8.0)
+    standing = centre[(centre[:, 2] > 0.3) & (centre[:, 2] < 7.0)]
+    ax2.scatter(standing[:, 0], standing[:, 1], c=standing[:, 2], s=0.3, cmap="viridis", vmin=0.0,
+                vmax=8.0)
+    det = metrics.get("detection")
+    if det:
+        # The true square section (the warehouse pillar is axis-aligned) and the accepted circle.
+        half = det["true_radius_m"] / math.sqrt(2.0)
+        ax2.plot([-half, half, half, -half, -half], [-half, -half, half, half, -half], "k", lw=0.8,
+                 label="true section")
+        circle = np.linspace(0.0, 2.0 * math.pi, 100)
+        cx, cy = det["accepted_surface"]["point"][:2]
+        ax2.plot(cx + det["radius_m"] * np.cos(circle), cy + det["radius_m"] * np.sin(circle),
+                 color="tab:red", lw=0.8, label="accepted pillar (circumscribed)")
+        ax2.legend(loc="upper right", fontsize=8)
     ax2.set_aspect("equal")
-    ax2.set_xlim(-8, 8)
-    ax2.set_ylim(-8, 8)
+    ax2.set_xlim(-2.0, 2.0)
+    ax2.set_ylim(-2.0, 2.0)
     ax2.set_xlabel("x (m)")
     ax2.set_ylabel("y (m)")
-    ax2.set_title("top view (colour: height, 0-8 m)")
+    ax2.set_title("top view of the mesh from 0.3 to 7 m (colour: height)")
     ax2.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(run_dir, "mesh.png"), dpi=100)
@@ -278,18 +293,25 @@ def ground_start_markdown(metrics):
                   % (100 * det["axis_error_m"], 100 * det["axis_error_xy_m"][0], 100 * det["axis_error_xy_m"][1]),
                   "| radius (circumscribed) | %.3f m (true %.3f m, error %+.1f cm) |"
                   % (det["radius_m"], det["true_radius_m"], 100 * det["radius_error_m"]),
+                  "| floor (the surface's bottom) error | %+.1f cm |" % (100 * det["floor_error_m"]),
                   "| fit | %.0f %% inliers, RMS %.1f cm |" % (100 * det["inlier_share"], 100 * det["rms_residual_m"]),
                   "| time to candidate (from the first cloud, sim) | %s |"
                   % ("%.2f s" % det["time_to_candidate_s"] if "time_to_candidate_s" in det else "-"),
                   "| detect phase (operator start to candidate, sim) | %.2f s |" % det["detect_phase_s"],
                   "| accepted surface | cylinder r %.3f m, h %.1f m, axis (%.3f, %.3f) from z %.2f m |"
                   % (s["radius"], s["height"], s["point"][0], s["point"][1], s["point"][2]), ""]
-        t = metrics.get("distance_to_true_surface")
-        if t:
-            lines += ["The indicators above are the distance to the accepted surface (what the MAV "
-                      "flies). Against the virtual cylinder around the true pillar (the detection "
-                      "error included): %.1f %% of time under 5 cm, %.1f %% under 10 cm, max %.1f cm."
-                      % (100 * t["under_5cm"], 100 * t["under_10cm"], 100 * t["max_m"]), ""]
+        a = metrics.get("distance_to_accepted_surface")
+        if a:
+            lines += ["The MAV flew the accepted surface, placed where the estimator saw the "
+                      "pillar. The indicators above are the distance to the virtual cylinder "
+                      "around the true pillar (detection and localization errors included). The "
+                      "true position's distance to the accepted surface: %.1f %% of time under "
+                      "5 cm, %.1f %% under 10 cm, max %.1f cm; the controller's, from its estimate: "
+                      "%.1f %%, %.1f %%, max %.1f cm."
+                      % (100 * a["under_5cm"], 100 * a["under_10cm"], 100 * a["max_m"],
+                         100 * metrics["distance_from_estimate"]["under_5cm"],
+                         100 * metrics["distance_from_estimate"]["under_10cm"],
+                         100 * metrics["distance_from_estimate"]["max_m"]), ""]
     m = metrics.get("map")
     if m and "rms_m" in m:
         lines += ["### Map (tsdf_mapper, saved after the segments)", "",
@@ -315,16 +337,15 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
     total = w.sum()
     d = data["distance_true"][sel]
     detection = load_detection(run_dir)
-    true_surface_d = None
-    outside = data["outside_bounds"][sel]
+    accepted_d = accepted_outside = None
     if detection and detection["accepted_surface"].get("type") == "cylinder":
-        # The MAV flies the accepted surface: the paper's indicators are the distance to it (and
-        # its fences the bounds); the evaluator's distance (to the virtual cylinder around the
-        # true pillar) is kept beside.
-        true_surface_d, true_outside = d, outside
+        # The MAV flies the accepted surface, placed where the estimator saw the pillar: the
+        # paper's indicators stay the evaluator's distance to the virtual cylinder around the
+        # true pillar (detection and localization errors included); the true position's
+        # distance to the accepted surface is kept beside.
         accepted = detection["accepted_surface"]
-        d = cylinder_distance(data["x"][sel], data["y"][sel], data["z"][sel], accepted)
-        outside = cylinder_bounds_excess(data["z"][sel], accepted)
+        accepted_d = cylinder_distance(data["x"][sel], data["y"][sel], data["z"][sel], accepted)
+        accepted_outside = cylinder_bounds_excess(data["z"][sel], accepted)
     v_ref_h = np.stack([data["v_des_x"][sel], data["v_des_y"][sel]], axis=1)
     v_h = np.stack([data["vx"][sel], data["vy"][sel]], axis=1)
     horizontal_error = np.linalg.norm(v_ref_h - v_h, axis=1)
@@ -341,7 +362,7 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
             "p95_m": float(np.percentile(d, 95)),
             "max_m": float(d.max()),
             "mean_m": float(np.average(d, weights=w)),
-            "max_outside_bounds_m": float(outside.max()),
+            "max_outside_bounds_m": float(data["outside_bounds"][sel].max()),
         },
         # What the paper could plot: the distance the controller computed from its own estimate.
         "distance_from_estimate": {
@@ -373,9 +394,9 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
         }
     if scenario in PAPER:
         metrics["paper"] = PAPER[scenario]
-    if true_surface_d is not None:
-        metrics["distance_to_true_surface"] = dict(distance_shares(true_surface_d, w),
-                                                   max_outside_bounds_m=float(true_outside.max()))
+    if accepted_d is not None:
+        metrics["distance_to_accepted_surface"] = dict(distance_shares(accepted_d, w),
+                                                       max_outside_bounds_m=float(accepted_outside.max()))
     if detection or saved_mesh(run_dir, timeline):
         truth = structure_and_map(run_dir, timeline, scene, scenario)
         if detection:
@@ -417,15 +438,11 @@ def plot(run_dir, metrics, title):
                 if kind[start] in INPUT_COLOURS:
                     ax.axvspan(t[start], t[i - 1], color=INPUT_COLOURS[kind[start]], lw=0)
                 start = i
-    detection = load_detection(run_dir)
-    if "distance_to_true_surface" in metrics:
-        x, y, z = data["x"][sel], data["y"][sel], data["z"][sel]
-        axes[0].plot(t, 100 * cylinder_distance(x, y, z, detection["accepted_surface"]), "k", lw=0.8,
-                     label="distance to the accepted surface (truth)")
-        axes[0].plot(t, 100 * data["distance_true"][sel], color="tab:brown", lw=0.6, alpha=0.8,
-                     label="distance to the true pillar's surface")
-    else:
-        axes[0].plot(t, 100 * data["distance_true"][sel], "k", lw=0.8, label="distance (truth)")
+    axes[0].plot(t, 100 * data["distance_true"][sel], "k", lw=0.8, label="distance (truth)")
+    if "distance_to_accepted_surface" in metrics:
+        accepted = load_detection(run_dir)["accepted_surface"]
+        axes[0].plot(t, 100 * cylinder_distance(data["x"][sel], data["y"][sel], data["z"][sel], accepted),
+                     color="tab:brown", lw=0.6, alpha=0.8, label="to the accepted surface (truth)")
     if "_localization" in metrics:
         axes[0].plot(t, 100 * np.abs(data["distance_estimated"][sel]), color="tab:purple", lw=0.6,
                      alpha=0.8, label="distance (from the estimate)")
@@ -496,7 +513,7 @@ def plot(run_dir, metrics, title):
     if "_localization" in metrics:
         localization_report.plot(run_dir, metrics["_localization"], t0)
     if metrics.get("map", {}).get("ply"):
-        plot_mesh(run_dir, metrics["map"]["ply"], title)
+        plot_mesh(run_dir, metrics["map"]["ply"], title, metrics)
 
 
 def summary_markdown(metrics, title):

@@ -29,7 +29,8 @@ namespace
 {
 using namespace surface_teleop;
 
-// base_link poses of a TUM file (t x y z qx qy qz qw), one every period_s at most.
+// base_link poses of a TUM file (t x y z qx qy qz qw), one every period_s at most. A partial
+// last line (the recorder still writing) is skipped; any other malformed line is an error.
 std::vector<Eigen::Isometry3d> readTum(const std::string& path, double period_s)
 {
   std::ifstream in(path);
@@ -39,15 +40,21 @@ std::vector<Eigen::Isometry3d> readTum(const std::string& path, double period_s)
   double last_t = -INFINITY;
   std::string line;
   int number = 0;
+  int malformed = 0;
   while (std::getline(in, line))
   {
     ++number;
+    if (malformed)
+      throw std::runtime_error(path + ":" + std::to_string(malformed) + ": not a TUM pose line");
     if (line.empty() || line[0] == '#')
       continue;
     std::istringstream fields(line);
     double t, x, y, z, qx, qy, qz, qw;
     if (!(fields >> t >> x >> y >> z >> qx >> qy >> qz >> qw))
-      throw std::runtime_error(path + ":" + std::to_string(number) + ": not a TUM pose line");
+    {
+      malformed = number;
+      continue;
+    }
     if (t - last_t < period_s)
       continue;
     last_t = t;

@@ -103,16 +103,17 @@ class MissionCheck(unittest.TestCase):
                                     rospy.get_param("~min_fence_activations"))
 
     def check_ground_start(self, metrics):
-        """The mission from the ground: the accepted detection, the flight against the true
-        pillar's surface, and the map the mapper saved."""
+        """The mission from the ground: the accepted detection and the map the mapper saved (the
+        flight's indicators above are against the true pillar's surface)."""
         self.assertIn("detection", metrics, "no detection was accepted before take-off")
         det = metrics["detection"]
-        rospy.loginfo("%s: detection axis error %.1f cm, radius error %+.1f cm, candidate %.2f s "
-                      "after the first cloud; true surface %.1f %% < 5 cm, max %.1f cm",
-                      metrics["scenario"], 100 * det["axis_error_m"], 100 * det["radius_error_m"],
-                      det.get("time_to_candidate_s", float("nan")),
-                      100 * metrics["distance_to_true_surface"]["under_5cm"],
-                      100 * metrics["distance_to_true_surface"]["max_m"])
+        accepted = metrics["distance_to_accepted_surface"]
+        rospy.loginfo("%s: detection axis error %.1f cm, radius error %+.1f cm, floor %+.1f cm, "
+                      "candidate %.2f s after the first cloud; to the accepted surface %.1f %% "
+                      "< 5 cm, max %.1f cm", metrics["scenario"], 100 * det["axis_error_m"],
+                      100 * det["radius_error_m"], 100 * det["floor_error_m"],
+                      det.get("time_to_candidate_s", float("nan")), 100 * accepted["under_5cm"],
+                      100 * accepted["max_m"])
         self.assertLessEqual(det["axis_error_m"], rospy.get_param("~max_detection_axis_error_m"),
                              "the accepted pillar's axis is too far from the true one")
         self.assertLessEqual(abs(det["radius_error_m"]), rospy.get_param("~max_detection_radius_error_m"),
@@ -120,9 +121,6 @@ class MissionCheck(unittest.TestCase):
         self.assertIn("time_to_candidate_s", det, "the operator saw no stereo cloud")
         self.assertLessEqual(det["time_to_candidate_s"], rospy.get_param("~max_time_to_candidate_s"),
                              "the candidate came too late after the first cloud (sim time)")
-        self.assertLessEqual(metrics["distance_to_true_surface"]["max_m"],
-                             rospy.get_param("~max_true_surface_distance_m"),
-                             "the MAV went too far from the true pillar's surface")
         self.assertIn("map", metrics, "no map was saved or evaluated")
         m = metrics["map"]
         rospy.loginfo("%s: map vertex RMS %.2f cm (%d vertices), pillar coverage %.1f %% of %d",
