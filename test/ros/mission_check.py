@@ -76,6 +76,11 @@ class MissionCheck(unittest.TestCase):
                              "the MAV went further from the surface than allowed")
         self.assertLessEqual(d["max_outside_bounds_m"], rospy.get_param("~max_outside_bounds_m", 0.10),
                              "the MAV left the surface's bounds")
+        if rospy.has_param("~min_estimate_under_5cm"):
+            # The control loop on its own: the surface it flies, from the estimate it flies on.
+            self.assertGreaterEqual(metrics["distance_from_estimate"]["under_5cm"],
+                                    rospy.get_param("~min_estimate_under_5cm"),
+                                    "the controller held its surface less well (from its estimate)")
         if rospy.has_param("~max_transition_overshoot_m"):
             self.assertIn("transitions", metrics)
             self.assertGreater(metrics["transitions"]["count"], 0, "no plane transition was flown")
