@@ -5,7 +5,7 @@
 // radius, for the detector's error. No ROS: run by scripts/flight_report.py.
 //
 //   map_accuracy --scene FILE --origin NAME [--ply FILE --trajectory truth.tum]
-//                [--structure pillar] [--max-depth 6.0] [--view-period 0.5]
+//                [--structure pillar] [--max-depth 6.0] [--view-period 1.0]
 //
 // Without --ply only the structure's truth. Prints one JSON object on stdout; exits 1 with a
 // message on stderr on bad input.
@@ -71,7 +71,7 @@ std::vector<Eigen::Isometry3d> readTum(const std::string& path, double period_s)
 int run(int argc, char** argv)
 {
   std::map<std::string, std::string> args = {
-      {"--structure", "pillar"}, {"--max-depth", "6.0"}, {"--view-period", "0.5"}};
+      {"--structure", "pillar"}, {"--max-depth", "6.0"}, {"--view-period", "1.0"}};
   if ((argc - 1) % 2 != 0)
     throw std::runtime_error("arguments come in --name value pairs (see the file's header)");
   for (int i = 1; i + 1 < argc; i += 2)
