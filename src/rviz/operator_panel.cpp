@@ -399,7 +399,8 @@ void OperatorPanel::showAnswer(Mission mission, const QString& text, bool succes
 
 void OperatorPanel::onCandidate(const SurfaceCandidate::ConstPtr& msg)
 {
-  // Each detection once in the log, as the box shows it (the stand-off box redraws it too).
+  // Each new detection in the log as the box shows it (again after a re-subscription; the
+  // stand-off box redraws the same one without a line).
   if (!last_candidate_ || last_candidate_->id != msg->id)
   {
     const std::string shown = msg->type == SurfaceCandidate::TYPE_NONE
