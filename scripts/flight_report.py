@@ -223,7 +223,7 @@ def read_ply_triangles(path):
     return vertices[: len(vertices) // 3 * 3].reshape(-1, 3, 3)
 
 
-def plot_mesh(run_dir, ply, title, metrics, max_triangles=150000):
+def plot_mesh(run_dir, ply, title, metrics, max_triangles=60000):
     """mesh.png: the saved mesh near the structure (headless matplotlib), coloured by height: a
     perspective, and a top view of what stands between the floor and the roof (the section),
     with the pillar's true section and the accepted pillar's circle."""
@@ -238,7 +238,13 @@ def plot_mesh(run_dir, ply, title, metrics, max_triangles=150000):
     keep = np.hypot(centre[:, 0], centre[:, 1]) < 8.0
     tri, centre = tri[keep], centre[keep]
     if len(tri) > max_triangles:
-        tri = tri[np.random.default_rng(0).choice(len(tri), max_triangles, replace=False)]
+        # matplotlib draws some 10^4 triangles a second: the pillar whole, the rest thinned.
+        near = ((np.hypot(centre[:, 0], centre[:, 1]) < 1.5) & (centre[:, 2] > 0.3)
+                & (centre[:, 2] < 7.0))
+        rest = np.flatnonzero(~near)
+        room = max(max_triangles - int(near.sum()), 0)
+        keep_rest = np.random.default_rng(0).choice(rest, min(room, len(rest)), replace=False)
+        tri = np.concatenate([tri[near], tri[keep_rest]])
         centre = tri.mean(axis=1)
     colours = plt.cm.viridis(np.clip(centre[:, 2] / 8.0, 0.0, 1.0))
     fig = plt.figure(figsize=(13, 6))
@@ -252,7 +258,8 @@ def plot_mesh(run_dir, ply, title, metrics, max_triangles=150000):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
-    ax.set_title("%s: TSDF mesh (%d triangles within 8 m)" % (title, keep.sum()))
+    ax.set_title("%s: TSDF mesh within 8 m of the axis\n(%d triangles, %d drawn: the pillar's all)"
+                 % (title, keep.sum(), len(tri)), fontsize=10)
     ax2 = fig.add_subplot(1, 2, 2)
     standing = centre[(centre[:, 2] > 0.3) & (centre[:, 2] < 7.0)]
     ax2.scatter(standing[:, 0], standing[:, 1], c=standing[:, 2], s=0.3, cmap="viridis", vmin=0.0,
