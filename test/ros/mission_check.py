@@ -102,6 +102,11 @@ class MissionCheck(unittest.TestCase):
                              "the MAV went further from the surface than allowed")
         self.assertLessEqual(d["max_outside_bounds_m"], rospy.get_param("~max_outside_bounds_m", 0.10),
                              "the MAV left the surface's bounds")
+        if rospy.has_param("~min_estimate_under_5cm"):
+            # The control loop on its own: the surface it flies, from the estimate it flies on.
+            self.assertGreaterEqual(metrics["distance_from_estimate"]["under_5cm"],
+                                    rospy.get_param("~min_estimate_under_5cm"),
+                                    "the controller held its surface less well (from its estimate)")
         if rospy.has_param("~max_transition_overshoot_m"):
             self.assertIn("transitions", metrics)
             self.assertGreater(metrics["transitions"]["count"], 0, "no plane transition was flown")
@@ -125,9 +130,40 @@ class MissionCheck(unittest.TestCase):
                                  "the estimator's velocity error is too large")
             self.assertLessEqual(loc["vo"]["ate_rmse_m"], rospy.get_param("~max_vo_ate_rmse_m"),
                                  "the visual odometry drifted too far")
+        if rospy.has_param("~max_detection_axis_error_m"):
+            self.check_ground_start(metrics)
         if rospy.has_param("~min_fence_activations"):
             self.assertGreaterEqual(metrics["fence_activations"],
                                     rospy.get_param("~min_fence_activations"))
+
+    def check_ground_start(self, metrics):
+        """The mission from the ground: the accepted detection and the map the mapper saved (the
+        flight's indicators above are against the true pillar's surface)."""
+        self.assertIn("detection", metrics, "no detection was accepted before take-off")
+        det = metrics["detection"]
+        accepted = metrics["distance_to_accepted_surface"]
+        rospy.loginfo("%s: detection axis error %.1f cm, radius error %+.1f cm, floor %+.1f cm, "
+                      "candidate %.2f s after the first cloud; to the accepted surface %.1f %% "
+                      "< 5 cm, max %.1f cm", metrics["scenario"], 100 * det["axis_error_m"],
+                      100 * det["radius_error_m"], 100 * det["floor_error_m"],
+                      det.get("time_to_candidate_s", float("nan")), 100 * accepted["under_5cm"],
+                      100 * accepted["max_m"])
+        self.assertLessEqual(det["axis_error_m"], rospy.get_param("~max_detection_axis_error_m"),
+                             "the accepted pillar's axis is too far from the true one")
+        self.assertLessEqual(abs(det["radius_error_m"]), rospy.get_param("~max_detection_radius_error_m"),
+                             "the accepted pillar's radius is off")
+        self.assertIn("time_to_candidate_s", det, "the operator saw no stereo cloud")
+        self.assertLessEqual(det["time_to_candidate_s"], rospy.get_param("~max_time_to_candidate_s"),
+                             "the candidate came too late after the first cloud (sim time)")
+        self.assertIn("map", metrics, "no map was saved or evaluated")
+        m = metrics["map"]
+        rospy.loginfo("%s: map vertex RMS %.2f cm (%d vertices), pillar coverage %.1f %% of %d",
+                      metrics["scenario"], 100 * m["rms_m"], m["vertices"], 100 * m["coverage_5cm"],
+                      m["seen_samples"])
+        self.assertLessEqual(m["rms_m"], rospy.get_param("~max_map_rms_m"),
+                             "the mesh is too far from the true scene")
+        self.assertGreaterEqual(m["coverage_5cm"], rospy.get_param("~min_map_coverage"),
+                                "the mesh misses too much of the pillar the camera saw")
 
 
 if __name__ == "__main__":
