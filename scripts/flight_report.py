@@ -82,11 +82,14 @@ def load_crossings(run_dir):
 
 
 def distance_shares(d, w):
+    """Shares of the time (weights w) under 5 and 10 cm, p95, max and mean of d, over time_s."""
     total = w.sum()
     if total <= 0.0:
-        return {"under_5cm": float("nan"), "under_10cm": float("nan"), "max_m": float("nan"), "time_s": 0.0}
+        return {"under_5cm": float("nan"), "under_10cm": float("nan"), "p95_m": float("nan"),
+                "max_m": float("nan"), "mean_m": float("nan"), "time_s": 0.0}
     return {"under_5cm": float(w[d < 0.05].sum() / total), "under_10cm": float(w[d < 0.10].sum() / total),
-            "max_m": float(d.max()), "time_s": float(total)}
+            "p95_m": float(np.percentile(d, 95)), "max_m": float(d.max()),
+            "mean_m": float(np.average(d, weights=w)), "time_s": float(total)}
 
 
 def mission_window(data, timeline):
@@ -224,13 +227,6 @@ def detection_metrics(detection, truth):
     if detection.get("first_cloud_stamp") is not None:
         out["time_to_candidate_s"] = float(c["stamp"] - detection["first_cloud_stamp"])
     return out
-
-
-def distance_shares(d, w):
-    total = w.sum()
-    return {"under_5cm": float(w[d < 0.05].sum() / total), "under_10cm": float(w[d < 0.10].sum() / total),
-            "p95_m": float(np.percentile(d, 95)), "max_m": float(d.max()),
-            "mean_m": float(np.average(d, weights=w))}
 
 
 def read_ply_triangles(path):
