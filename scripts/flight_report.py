@@ -55,21 +55,22 @@ def load_flight(run_dir):
     return data
 
 
-def load_timeline(run_dir):
-    path = os.path.join(run_dir, "timeline.json")
+def load_run_json(run_dir, name, missing=None):
+    """A JSON file the run wrote (name in run_dir), or `missing` when the run has none."""
+    path = os.path.join(run_dir, name)
     if not os.path.exists(path):
-        return None
+        return missing
     with open(path) as f:
         return json.load(f)
+
+
+def load_timeline(run_dir):
+    return load_run_json(run_dir, "timeline.json")
 
 
 def load_surface(run_dir):
     """The surface as the evaluator read it (its type decides the tunnel's plots and indicators)."""
-    path = os.path.join(run_dir, "surface.json")
-    if not os.path.exists(path):
-        return {}
-    with open(path) as f:
-        return json.load(f)
+    return load_run_json(run_dir, "surface.json", {})
 
 
 def load_crossings(run_dir):
@@ -142,11 +143,7 @@ DEFAULT_SCENE = os.path.join(PACKAGE_DIR, "config", "scenes", "warehouse.yaml")
 
 def load_detection(run_dir):
     """The scripted operator's record of the accepted candidate, or None (surface given)."""
-    path = os.path.join(run_dir, "detection.json")
-    if not os.path.exists(path):
-        return None
-    with open(path) as f:
-        return json.load(f)
+    return load_run_json(run_dir, "detection.json")
 
 
 def cylinder_bounds_excess(z, surface):
