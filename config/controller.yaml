@@ -25,7 +25,7 @@ feedback:                    # state feedback, eq. (16), and the DJI ANGLE + THR
   kp_vertical: 2.0           # 1/s^2
   kd_vertical: 2.5           # 1/s
   max_tilt_deg: 35.0         # the M100's limit
-  hover_thrust_percent: 40.0
+  hover_thrust_percent: 64.6  # the simulated M100 (doc/m100_sim.md): identify it on a real one
   min_thrust_percent: 10.0
   max_thrust_percent: 80.0
   gravity_mps2: 9.80665

@@ -14,19 +14,27 @@ ground_truth_rate_hz: 100.0
 
 initial_pose: {x: 0.0, y: 0.0, z: 0.0, yaw: 0.0}
 
-vehicle:
-  mass_kg: 3.0
+vehicle:                       # doc/m100_sim.md, "Vehicle model": where each number comes from
+  mass_kg: 3.4                 # 2.355 kg airframe + 0.6 kg TB47D + NUC and stereo rig
   gravity_mps2: 9.81
-  # 3.0 kg * 9.81 / 0.40: hovers at exactly 40 %, the controller's hover_thrust_percent.
-  max_thrust_n: 73.575
+  max_thrust_n: 80.0           # four 3510 motors with 1345s propellers, about 2 kg each
+  thrust_curve_quadratic_share: 1.0  # thrust ~ rotor speed^2: hover at 64.6 % with 3.4 kg
+  thrust_voltage_exponent: 2.0 # thrust ~ (V / V_full)^2 at a given command
   linear_drag_xy_n_s_per_m: 0.6
   linear_drag_z_n_s_per_m: 0.9
-  attitude_time_constant_s: 0.2
+  quadratic_drag_xy_n_s2_per_m2: 0.07
+  quadratic_drag_z_n_s2_per_m2: 0.12
+  roll_time_constant_s: 0.22   # second-order attitude loop, per axis
+  pitch_time_constant_s: 0.26
+  attitude_damping_ratio: 0.7
+  max_tilt_rate_rad_s: 5.235988  # 300 deg/s (M100 spec)
   yaw_rate_time_constant_s: 0.1
   thrust_time_constant_s: 0.03
   max_tilt_rad: 0.610865       # 35 deg
   max_yaw_rate_rad_s: 2.617994  # 150 deg/s
   landed_base_height_m: 0.148  # base_link above the floor on the skids (urdf/m100.urdf)
+  ground_effect_rotor_radius_m: 0.165  # 13 in propellers
+  rotor_height_above_base_m: 0.05
 
 autopilot:
   command_latency_s: 0.02
@@ -41,20 +49,25 @@ autopilot:
   max_horizontal_speed_mps: 30.0
   horizontal_velocity_gain_1_s: 2.0
   vertical_velocity_gain_1_s: 4.0
+  vertical_velocity_integral_gain_1_s2: 2.0
+  max_vertical_integral_mps2: 3.0
   height_gain_1_s: 1.5
   yaw_angle_gain_1_s: 2.5
   velocity_aiding_available: true
 
-disturbance:
-  turbulence_xy_mps: 0.3
-  turbulence_z_mps: 0.1
+disturbance:                   # an indoor hall with open doors
+  mean_wind_mps: 0.5
+  mean_wind_direction_rad: 0.0
+  turbulence_xy_mps: 0.4
+  turbulence_z_mps: 0.15
   turbulence_correlation_time_s: 2.0
-  gust_rate_per_s: 0.0333
-  gust_peak_mps: 1.0
-  gust_duration_s: 2.0
+  gust_rate_per_s: 0.05
+  gust_min_peak_mps: 1.0
+  gust_peak_mps: 2.0
+  gust_duration_s: 2.5
   constant_force_x_n: 0.15
   constant_force_y_n: -0.10
-  constant_force_z_n: 0.0
+  constant_force_z_n: -1.5     # the paper's extra camera: 150 g the hover thrust does not know
 
 imu:
   gyro_noise_density_rad_s_sqrt_hz: 0.0003394

@@ -31,14 +31,23 @@ sim::M100Sim::Config readM100SimConfig(const ParamReader& p)
   p.read("vehicle/mass_kg", &v.mass_kg);
   p.read("vehicle/gravity_mps2", &v.gravity_mps2);
   p.read("vehicle/max_thrust_n", &v.max_thrust_n);
+  p.read("vehicle/thrust_curve_quadratic_share", &v.thrust_curve_quadratic_share);
+  p.read("vehicle/thrust_voltage_exponent", &v.thrust_voltage_exponent);
   p.read("vehicle/linear_drag_xy_n_s_per_m", &v.linear_drag_xy_n_s_per_m);
   p.read("vehicle/linear_drag_z_n_s_per_m", &v.linear_drag_z_n_s_per_m);
-  p.read("vehicle/attitude_time_constant_s", &v.attitude_time_constant_s);
+  p.read("vehicle/quadratic_drag_xy_n_s2_per_m2", &v.quadratic_drag_xy_n_s2_per_m2);
+  p.read("vehicle/quadratic_drag_z_n_s2_per_m2", &v.quadratic_drag_z_n_s2_per_m2);
+  p.read("vehicle/roll_time_constant_s", &v.roll_time_constant_s);
+  p.read("vehicle/pitch_time_constant_s", &v.pitch_time_constant_s);
+  p.read("vehicle/attitude_damping_ratio", &v.attitude_damping_ratio);
+  p.read("vehicle/max_tilt_rate_rad_s", &v.max_tilt_rate_rad_s);
   p.read("vehicle/yaw_rate_time_constant_s", &v.yaw_rate_time_constant_s);
   p.read("vehicle/thrust_time_constant_s", &v.thrust_time_constant_s);
   p.read("vehicle/max_tilt_rad", &v.max_tilt_rad);
   p.read("vehicle/landed_base_height_m", &v.landed_base_height_m);
   p.read("vehicle/max_yaw_rate_rad_s", &v.max_yaw_rate_rad_s);
+  p.read("vehicle/ground_effect_rotor_radius_m", &v.ground_effect_rotor_radius_m);
+  p.read("vehicle/rotor_height_above_base_m", &v.rotor_height_above_base_m);
 
   sim::M100Autopilot::Config& a = c.autopilot;
   p.read("autopilot/command_latency_s", &a.command_latency_s);
@@ -53,15 +62,20 @@ sim::M100Sim::Config readM100SimConfig(const ParamReader& p)
   p.read("autopilot/max_horizontal_speed_mps", &a.max_horizontal_speed_mps);
   p.read("autopilot/horizontal_velocity_gain_1_s", &a.horizontal_velocity_gain_1_s);
   p.read("autopilot/vertical_velocity_gain_1_s", &a.vertical_velocity_gain_1_s);
+  p.read("autopilot/vertical_velocity_integral_gain_1_s2", &a.vertical_velocity_integral_gain_1_s2);
+  p.read("autopilot/max_vertical_integral_mps2", &a.max_vertical_integral_mps2);
   p.read("autopilot/height_gain_1_s", &a.height_gain_1_s);
   p.read("autopilot/yaw_angle_gain_1_s", &a.yaw_angle_gain_1_s);
   p.read("autopilot/velocity_aiding_available", &a.velocity_aiding_available);
 
   sim::DisturbanceModel::Config& d = c.disturbance;
+  p.read("disturbance/mean_wind_mps", &d.mean_wind_mps);
+  p.read("disturbance/mean_wind_direction_rad", &d.mean_wind_direction_rad);
   p.read("disturbance/turbulence_xy_mps", &d.turbulence_xy_mps);
   p.read("disturbance/turbulence_z_mps", &d.turbulence_z_mps);
   p.read("disturbance/turbulence_correlation_time_s", &d.turbulence_correlation_time_s);
   p.read("disturbance/gust_rate_per_s", &d.gust_rate_per_s);
+  p.read("disturbance/gust_min_peak_mps", &d.gust_min_peak_mps);
   p.read("disturbance/gust_peak_mps", &d.gust_peak_mps);
   p.read("disturbance/gust_duration_s", &d.gust_duration_s);
   p.read("disturbance/constant_force_x_n", &d.constant_force_x_n);

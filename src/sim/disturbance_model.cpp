@@ -9,7 +9,11 @@ namespace surface_teleop
 namespace sim
 {
 DisturbanceModel::DisturbanceModel(const Config& config)
-  : config_(config), rng_(config.seed), gust_elapsed_s_(config.gust_duration_s)
+  : config_(config),
+    rng_(config.seed),
+    gust_elapsed_s_(config.gust_duration_s),
+    mean_wind_mps_(config.mean_wind_mps * std::cos(config.mean_wind_direction_rad),
+                   config.mean_wind_mps * std::sin(config.mean_wind_direction_rad), 0.0)
 {
   // Start the turbulence in its stationary distribution rather than at rest.
   turbulence_mps_ = Eigen::Vector3d(config_.turbulence_xy_mps * normal_(rng_),
@@ -31,14 +35,15 @@ void DisturbanceModel::step(double dt_s)
   {
     const double heading = 2.0 * M_PI * uniform_(rng_);
     gust_direction_ = Eigen::Vector3d(std::cos(heading), std::sin(heading), 0.0);
+    gust_amplitude_mps_ = config_.gust_min_peak_mps +
+                          (config_.gust_peak_mps - config_.gust_min_peak_mps) * uniform_(rng_);
     gust_elapsed_s_ = 0.0;
   }
   if (gustActive())
   {
     gust_elapsed_s_ += dt_s;
     const double phase = std::min(gust_elapsed_s_ / config_.gust_duration_s, 1.0);
-    gust_mps_ =
-        0.5 * config_.gust_peak_mps * (1.0 - std::cos(2.0 * M_PI * phase)) * gust_direction_;
+    gust_mps_ = 0.5 * gust_amplitude_mps_ * (1.0 - std::cos(2.0 * M_PI * phase)) * gust_direction_;
   }
   else
   {
@@ -49,11 +54,15 @@ void DisturbanceModel::step(double dt_s)
 std::string validate(const DisturbanceModel::Config& c)
 {
   ConfigCheck check;
-  check.nonNegative("turbulence_xy_mps", c.turbulence_xy_mps)
+  check.nonNegative("mean_wind_mps", c.mean_wind_mps)
+      .finite("mean_wind_direction_rad", c.mean_wind_direction_rad)
+      .nonNegative("turbulence_xy_mps", c.turbulence_xy_mps)
       .nonNegative("turbulence_z_mps", c.turbulence_z_mps)
       .positive("turbulence_correlation_time_s", c.turbulence_correlation_time_s)
       .nonNegative("gust_rate_per_s", c.gust_rate_per_s)
+      .nonNegative("gust_min_peak_mps", c.gust_min_peak_mps)
       .nonNegative("gust_peak_mps", c.gust_peak_mps)
+      .require(c.gust_peak_mps >= c.gust_min_peak_mps, "gust_peak_mps must be >= gust_min_peak_mps")
       .positive("gust_duration_s", c.gust_duration_s)
       .finite("constant_force_x_n", c.constant_force_x_n)
       .finite("constant_force_y_n", c.constant_force_y_n)

@@ -13,8 +13,10 @@ namespace sim
 {
 namespace
 {
-// Height error under which the take-off counts as done (DJI reports IN_AIR_STANDBY then).
+// Height error and climb rate under which the take-off counts as done (DJI reports
+// IN_AIR_STANDBY then): settled, so that the climb-rate loop's integral holds the hover it found.
 constexpr double kTakeoffToleranceM = 0.03;
+constexpr double kTakeoffSettledSpeedMps = 0.03;
 // Distance and speed under which the go-home task has arrived over home and lands.
 constexpr double kHomeReachedM = 0.1;
 constexpr double kHomeReachedSpeedMps = 0.05;
@@ -147,6 +149,10 @@ bool M100Autopilot::streamActive(double now_s) const
 
 AttitudeThrustCommand M100Autopilot::update(const QuadrotorModel::State& state, double now_s)
 {
+  step_s_ = last_update_s_ < 0.0 ? 0.0 : std::max(now_s - last_update_s_, 0.0);
+  last_update_s_ = now_s;
+  if (state.on_ground)
+    vertical_integral_mps2_ = 0.0;  // the floor carried the weight: nothing to remember
   for (ActiveSetpoint& setpoint : pending_.popReady(now_s))
   {
     active_ = setpoint;
@@ -164,8 +170,13 @@ AttitudeThrustCommand M100Autopilot::update(const QuadrotorModel::State& state, 
       const double error = config_.takeoff_height_m - height;
       command = levelWithClimbRate(
           clamp(config_.height_gain_1_s * error, config_.takeoff_climb_rate_mps), state);
-      if (std::abs(error) < kTakeoffToleranceM && !state.on_ground)
+      if (std::abs(error) < kTakeoffToleranceM &&
+          std::abs(state.velocity_mps.z()) < kTakeoffSettledSpeedMps && !state.on_ground)
+      {
         phase_ = Phase::kIdle;
+        hold_height_m_ = config_.takeoff_height_m;
+        holding_height_ = true;
+      }
       break;
     }
     case Phase::kGoHome:
@@ -208,11 +219,26 @@ AttitudeThrustCommand M100Autopilot::update(const QuadrotorModel::State& state, 
       break;
     case Phase::kIdle:
       if (streamActive(now_s))
+      {
         command = runSetpoint(active_, state);
+        holding_height_ = false;
+      }
       else if (!state.on_ground)
-        command = levelWithClimbRate(0.0, state);  // stopped stream: level, hold height only
+      {
+        // Stopped stream: level and hold the height it had (the barometric altitude hold of
+        // DJI's attitude mode); nobody holds the horizontal position.
+        if (!holding_height_)
+          hold_height_m_ = height;
+        holding_height_ = true;
+        command = levelWithClimbRate(clamp(config_.height_gain_1_s * (hold_height_m_ - height),
+                                           config_.takeoff_climb_rate_mps),
+                                     state);
+      }
       else
+      {
         command.thrust_percent = config_.idle_thrust_percent;
+        holding_height_ = false;
+      }
       break;
   }
 
@@ -241,7 +267,7 @@ AttitudeThrustCommand M100Autopilot::update(const QuadrotorModel::State& state, 
 }
 
 AttitudeThrustCommand M100Autopilot::runSetpoint(const ActiveSetpoint& setpoint,
-                                                 const QuadrotorModel::State& state) const
+                                                 const QuadrotorModel::State& state)
 {
   const GenericSetpoint& sp = setpoint.values;
   const SetpointMode& mode = setpoint.mode;
@@ -316,7 +342,7 @@ Eigen::Vector2d M100Autopilot::accelerationForVelocity(const Eigen::Vector2d& v_
 }
 
 AttitudeThrustCommand M100Autopilot::trackVelocity(const Eigen::Vector2d& v_des_mps, double vz_mps,
-                                                   const QuadrotorModel::State& state) const
+                                                   const QuadrotorModel::State& state)
 {
   AttitudeThrustCommand command;
   const Eigen::Vector2d accel = accelerationForVelocity(v_des_mps, state);
@@ -328,7 +354,7 @@ AttitudeThrustCommand M100Autopilot::trackVelocity(const Eigen::Vector2d& v_des_
 }
 
 AttitudeThrustCommand M100Autopilot::levelWithClimbRate(double vz_mps,
-                                                        const QuadrotorModel::State& state) const
+                                                        const QuadrotorModel::State& state)
 {
   AttitudeThrustCommand command;
   command.thrust_percent = thrustForClimbRate(vz_mps, state, 0.0, 0.0);
@@ -336,16 +362,22 @@ AttitudeThrustCommand M100Autopilot::levelWithClimbRate(double vz_mps,
 }
 
 double M100Autopilot::thrustForClimbRate(double vz_mps, const QuadrotorModel::State& state,
-                                         double roll_rad, double pitch_rad) const
+                                         double roll_rad, double pitch_rad)
 {
-  // Vertical acceleration a_z = k (vz_des - vz) + drag at vz_des;
-  // thrust T = m (g + a_z) / (cos(roll) cos(pitch)).
-  const double az = config_.vertical_velocity_gain_1_s * (vz_mps - state.velocity_mps.z()) +
+  // Vertical acceleration a_z = k (vz_des - vz) + integral + drag at vz_des;
+  // thrust T = m (g + a_z) / (cos(roll) cos(pitch)), then the command through the thrust curve.
+  const double error = vz_mps - state.velocity_mps.z();
+  if (!state.on_ground)
+    vertical_integral_mps2_ = clamp(
+        vertical_integral_mps2_ + config_.vertical_velocity_integral_gain_1_s2 * error * step_s_,
+        config_.max_vertical_integral_mps2);
+  const double az = config_.vertical_velocity_gain_1_s * error + vertical_integral_mps2_ +
                     vehicle_.linear_drag_z_n_s_per_m / vehicle_.mass_kg * vz_mps;
   const double tilt_cosine = std::max(std::cos(roll_rad) * std::cos(pitch_rad), 0.3);
   const double thrust_n =
       vehicle_.mass_kg * std::max(vehicle_.gravity_mps2 + az, 0.0) / tilt_cosine;
-  return std::min(100.0 * thrust_n / vehicle_.max_thrust_n, 100.0);
+  return commandForThrustFraction(thrust_n / vehicle_.max_thrust_n,
+                                  vehicle_.thrust_curve_quadratic_share);
 }
 
 void M100Autopilot::tiltForAcceleration(double ax_mps2, double ay_mps2, double yaw_rad,
@@ -374,6 +406,8 @@ std::string validate(const M100Autopilot::Config& c)
       .positive("max_horizontal_speed_mps", c.max_horizontal_speed_mps)
       .positive("horizontal_velocity_gain_1_s", c.horizontal_velocity_gain_1_s)
       .positive("vertical_velocity_gain_1_s", c.vertical_velocity_gain_1_s)
+      .nonNegative("vertical_velocity_integral_gain_1_s2", c.vertical_velocity_integral_gain_1_s2)
+      .nonNegative("max_vertical_integral_mps2", c.max_vertical_integral_mps2)
       .positive("height_gain_1_s", c.height_gain_1_s)
       .positive("yaw_angle_gain_1_s", c.yaw_angle_gain_1_s);
   return check.error();

@@ -44,6 +44,7 @@ void M100Sim::step()
   // Disturbances act on a flying vehicle; the floor carries a landed one.
   const bool flying = !vehicle_.state().on_ground || command.thrust_percent > 0.0;
   const Eigen::Vector3d velocity_before = vehicle_.state().velocity_mps;
+  vehicle_.setSupplyVoltageRatio(battery_.voltage() / config_.battery.full_voltage_v);
   vehicle_.step(command, flying ? disturbance_.force() : Eigen::Vector3d::Zero(),
                 disturbance_.windVelocity(), dt_s_);
   const Eigen::Vector3d mean_acceleration =

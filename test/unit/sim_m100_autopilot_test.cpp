@@ -13,9 +13,15 @@ namespace sim
 {
 namespace
 {
+// No disturbance, an ideal supply and no ground effect: the DJI semantics alone, so that a
+// thrust command holds a height exactly (each effect has its own test in sim_quadrotor_model).
 M100Sim::Config calmConfig()
 {
   M100Sim::Config config;
+  config.vehicle.thrust_voltage_exponent = 0.0;
+  config.vehicle.ground_effect_rotor_radius_m = 0.0;
+  config.disturbance.mean_wind_mps = 0.0;
+  config.disturbance.constant_force_z_n = 0.0;
   config.disturbance.turbulence_xy_mps = 0.0;
   config.disturbance.turbulence_z_mps = 0.0;
   config.disturbance.gust_rate_per_s = 0.0;
@@ -69,6 +75,12 @@ M100Sim airborne(M100Sim::Config config = calmConfig())
 }
 
 constexpr std::uint8_t kControllerFlag = 0x28;  // ANGLE + THRUST + YAW_RATE, ground
+
+// The thrust command that holds the default vehicle's weight (64.6 %).
+double hover()
+{
+  return QuadrotorModel(calmConfig().vehicle).hoverThrustPercent();
+}
 }  // namespace
 
 TEST(M100Autopilot, TakeoffWithoutAuthorityClimbsToOnePointTwoMetres)
@@ -87,6 +99,36 @@ TEST(M100Autopilot, TakeoffWithoutAuthorityClimbsToOnePointTwoMetres)
   EXPECT_NEAR(state(sim).position_m.z(), 1.2, 0.05);
 }
 
+TEST(M100Autopilot, TakeoffFinishesUnderAVerticalBiasThanksToTheIntegralAction)
+{
+  // Given a vertical force the autopilot's model does not know (a payload, 3 N either way: more
+  // than the 0.5 N that a proportional-only climb-rate loop could absorb within the 3 cm
+  // tolerance), when it takes off, then it still reaches IN_AIR_STANDBY at 1.2 m and holds it.
+  for (const double bias_n : {-3.0, 3.0})
+  {
+    M100Sim::Config config = calmConfig();
+    config.disturbance.constant_force_z_n = bias_n;
+    M100Sim sim(config);
+    EXPECT_TRUE(sim.startTask(Task::kTakeoff).result);
+    const std::vector<int> codes = advanceRecordingStatus(sim, 10.0);
+    EXPECT_EQ(codes, (std::vector<int>{2, 3})) << bias_n << " N";
+    sim.advance(5.0);
+    EXPECT_NEAR(state(sim).position_m.z(), 1.2, 0.05) << bias_n << " N";
+  }
+}
+
+TEST(M100Autopilot, TakeoffWithEveryEffectOnReachesItsHeight)
+{
+  // The default vehicle: ground effect on the skids, payload bias, sagging battery, wind.
+  M100Sim::Config config;
+  config.vehicle.landed_base_height_m = 0.148;
+  M100Sim sim(config);
+  EXPECT_TRUE(sim.startTask(Task::kTakeoff).result);
+  sim.advance(10.0);
+  EXPECT_EQ(sim.autopilot().flightStatus(), FlightStatus::kInAirStandby);
+  EXPECT_NEAR(state(sim).position_m.z() - 0.148, 1.2, 0.1);
+}
+
 TEST(M100Autopilot, LandingGoesThroughFinishingLandingBackToStandby)
 {
   M100Sim sim = airborne();
@@ -101,7 +143,7 @@ TEST(M100Autopilot, GoHomeReturnsAboveTheTakeoffPointAndLands)
 {
   M100Sim sim = airborne();
   sim.setControlAuthority(true);
-  stream(sim, setpoint(0.0, 0.15, 40.0, 0.0, kControllerFlag), 2.0);  // drift away in +x
+  stream(sim, setpoint(0.0, 0.15, hover(), 0.0, kControllerFlag), 2.0);  // drift away in +x
   ASSERT_GT(state(sim).position_m.x(), 1.0);
   EXPECT_TRUE(sim.startTask(Task::kGoHome).result);
   sim.advance(20.0);
@@ -130,7 +172,7 @@ TEST(M100Autopilot, SetpointsWithoutAuthorityAreIgnored)
   EXPECT_NEAR(state(sim).position_m.z(), 1.2, 0.05);
 
   sim.setControlAuthority(true);
-  stream(sim, setpoint(0.3, 0.0, 45.0, 0.0, kControllerFlag), 1.0);
+  stream(sim, setpoint(0.3, 0.0, hover(), 0.0, kControllerFlag), 1.0);
   EXPECT_NEAR(state(sim).roll_rad, 0.3, 0.02);
 }
 
@@ -143,11 +185,11 @@ TEST(M100Autopilot, SetpointsWaitForAnyRunningTask)
             SetpointOutcome::kIgnoredTaskRunning);
 }
 
-TEST(M100Autopilot, ControllerModeHoversAtFortyPercent)
+TEST(M100Autopilot, ControllerModeHoversAtTheHoverCommand)
 {
   M100Sim sim = airborne();
   sim.setControlAuthority(true);
-  stream(sim, setpoint(0.0, 0.0, 40.0, 0.0, kControllerFlag), 10.0);
+  stream(sim, setpoint(0.0, 0.0, hover(), 0.0, kControllerFlag), 10.0);
   EXPECT_NEAR(state(sim).position_m.z(), 1.2, 0.05);
   EXPECT_NEAR(state(sim).velocity_mps.norm(), 0.0, 0.02);
 }
@@ -228,7 +270,7 @@ TEST(M100Autopilot, UnsupportedModeIsRefusedAndDoesNotMoveTheVehicle)
   EXPECT_FALSE(result.reason.empty());
   stream(sim, setpoint(3.0, 0.0, 0.0, 0.0, 0x80), 2.0, SetpointOutcome::kRefused);
   EXPECT_LT(state(sim).position_m.head<2>().norm(), 0.02);
-  EXPECT_EQ(sim.submitSetpoint(setpoint(NAN, 0.0, 40.0, 0.0, kControllerFlag)).outcome,
+  EXPECT_EQ(sim.submitSetpoint(setpoint(NAN, 0.0, hover(), 0.0, kControllerFlag)).outcome,
             SetpointOutcome::kRefused);
 }
 
@@ -238,18 +280,18 @@ TEST(M100Autopilot, CommandTakesEffectAfterTheConfiguredLatency)
   config.autopilot.command_latency_s = 0.05;
   M100Sim sim = airborne(config);
   sim.setControlAuthority(true);
-  sim.submitSetpoint(setpoint(0.3, 0.0, 40.0, 0.0, kControllerFlag));
+  sim.submitSetpoint(setpoint(0.3, 0.0, hover(), 0.0, kControllerFlag));
   sim.advance(0.045);
   EXPECT_NEAR(state(sim).roll_rad, 0.0, 1e-6);
   sim.advance(0.015);
-  EXPECT_GT(state(sim).roll_rad, 0.005);
+  EXPECT_GT(state(sim).roll_rad, 0.0005);  // the second-order loop starts with zero slope
 }
 
 TEST(M100Autopilot, StoppedStreamLevelsTheVehicleAndNobodyHoldsItsPosition)
 {
   M100Sim sim = airborne();
   sim.setControlAuthority(true);
-  stream(sim, setpoint(0.0, 0.2, 40.0, 0.0, kControllerFlag), 1.5);
+  stream(sim, setpoint(0.0, 0.2, hover(), 0.0, kControllerFlag), 1.5);
   const double speed_before = state(sim).velocity_mps.head<2>().norm();
   ASSERT_GT(speed_before, 1.0);
   EXPECT_TRUE(sim.autopilot().streamActive(sim.time()));

@@ -19,7 +19,9 @@ struct StateFeedbackConfig
   double kp_vertical = 2.0;                   // K_p, vertical axis (1/s^2)
   double kd_vertical = 2.5;                   // K_d, vertical axis (1/s)
   double max_tilt_rad = 35.0 * M_PI / 180.0;  // DJI M100 limit
-  double hover_thrust_percent = 40.0;         // thrust that balances gravity (DJI THRUST mode)
+  // Thrust command that balances gravity (DJI THRUST mode), identified on the vehicle: 64.6 % on
+  // the simulated 3.4 kg M100 (doc/m100_sim.md, "Vehicle model").
+  double hover_thrust_percent = 64.6;
   double min_thrust_percent = 10.0;
   double max_thrust_percent = 80.0;
   double gravity_mps2 = 9.80665;

@@ -73,7 +73,7 @@ public:
   {
     double command_latency_s = 0.02;
     // A stream silent for longer than this (about 4 commands at DJI's advised 50 Hz) counts
-    // as stopped: the vehicle levels and holds its height, nobody holds its position.
+    // as stopped: the vehicle levels and holds the height it had, nobody holds its position.
     double stream_timeout_s = 0.08;
     double takeoff_height_m = 1.2;
     double takeoff_climb_rate_mps = 1.0;
@@ -86,6 +86,11 @@ public:
     // Gains of the autopilot's own outer loops, used by the non-ANGLE / non-THRUST modes.
     double horizontal_velocity_gain_1_s = 2.0;
     double vertical_velocity_gain_1_s = 4.0;
+    // Integral action of the climb-rate loop (a PI, as any autopilot's): without it a vertical
+    // force the model does not know (a payload, the battery's sag) leaves a climb-rate error,
+    // and a take-off under a bias above about 0.5 N never reached its height tolerance.
+    double vertical_velocity_integral_gain_1_s2 = 2.0;
+    double max_vertical_integral_mps2 = 3.0;  // anti-windup clamp of the integral term
     double height_gain_1_s = 1.5;
     double yaw_angle_gain_1_s = 2.5;
     // Whether a velocity source (GPS, DJI Guidance) is assumed. A real M100 indoors has none
@@ -153,17 +158,18 @@ private:
   };
 
   AttitudeThrustCommand runSetpoint(const ActiveSetpoint& setpoint,
-                                    const QuadrotorModel::State& state) const;
+                                    const QuadrotorModel::State& state);
   // Horizontal acceleration (map) that brings the velocity to v_des_mps.
   Eigen::Vector2d accelerationForVelocity(const Eigen::Vector2d& v_des_mps,
                                           const QuadrotorModel::State& state) const;
   // Horizontal velocity (map) and vertical speed held, no yaw rate.
   AttitudeThrustCommand trackVelocity(const Eigen::Vector2d& v_des_mps, double vz_mps,
-                                      const QuadrotorModel::State& state) const;
+                                      const QuadrotorModel::State& state);
   // Level attitude, no yaw rate, vertical speed held at vz_mps.
-  AttitudeThrustCommand levelWithClimbRate(double vz_mps, const QuadrotorModel::State& state) const;
+  AttitudeThrustCommand levelWithClimbRate(double vz_mps, const QuadrotorModel::State& state);
+  // PI climb-rate loop through the vehicle's thrust curve; advances the integral by step_s_.
   double thrustForClimbRate(double vz_mps, const QuadrotorModel::State& state, double roll_rad,
-                            double pitch_rad) const;
+                            double pitch_rad);
   // Body roll/pitch that tilt the thrust towards a horizontal acceleration (map).
   void tiltForAcceleration(double ax_mps2, double ay_mps2, double yaw_rad, double* roll_rad,
                            double* pitch_rad) const;
@@ -178,6 +184,11 @@ private:
   ActiveSetpoint active_;
   bool have_setpoint_ = false;
   double last_setpoint_time_s_ = -1e9;
+  double last_update_s_ = -1.0;
+  double step_s_ = 0.0;                  // since the previous update()
+  double vertical_integral_mps2_ = 0.0;  // the climb-rate loop's integral term
+  bool holding_height_ = false;          // stopped stream in the air: altitude hold
+  double hold_height_m_ = 0.0;           // above take-off
   bool authority_ = false;
   std::uint64_t clamped_count_ = 0;
   bool armed_ = false;

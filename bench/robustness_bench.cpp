@@ -1,0 +1,188 @@
+// scripts/run bench robustness [seeds]: each of the paper's three missions flown in-process
+// (robustness::flyMission: the sim core, the ground-truth localization's noise and latency, the
+// controller core and the scripted operator's script) over `seeds` draws of the vehicle
+// (default 20), on ground-truth localization. Prints the parameter ranges, then per mission the
+// distribution (min, p5, median) of the share of time under 5 cm and 10 cm from the surface
+// and the max excursion, against the targets of issue 10: p5 >= 90 % under 5 cm and 100 %
+// under 10 cm on the cylinder and the plane, >= 85 % under 5 cm on the tunnel.
+#include "surface_teleop/robustness/closed_loop_mission.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+using namespace surface_teleop;
+
+namespace
+{
+// The draw of one vehicle, in the ranges the issue asks for.
+struct Draw
+{
+  double mass_kg;
+  double roll_time_constant_s;
+  double pitch_time_constant_s;
+  double command_latency_s;
+  double mean_wind_mps;
+  double mean_wind_direction_rad;
+  double turbulence_xy_mps;
+  double gust_peak_mps;
+};
+
+constexpr double kMassSpread = 0.15;        // +-15 % around the nominal mass
+constexpr double kMinTimeConstantS = 0.15;  // attitude time constants, per axis
+constexpr double kMaxTimeConstantS = 0.35;
+constexpr double kMinLatencyS = 0.02;  // the autopilot's command latency
+constexpr double kMaxLatencyS = 0.10;
+constexpr double kMaxMeanWindMps = 1.0;  // a draft through the open doors
+constexpr double kMinTurbulenceMps = 0.2;
+constexpr double kMaxTurbulenceMps = 0.5;
+constexpr double kMinGustPeakMps = 1.0;  // the strongest gust of the flight
+constexpr double kMaxGustPeakMps = 2.0;
+
+Draw drawVehicle(std::uint64_t seed, double nominal_mass_kg)
+{
+  std::mt19937_64 rng(1000 + seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto in = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  Draw d;
+  d.mass_kg = nominal_mass_kg * in(1.0 - kMassSpread, 1.0 + kMassSpread);
+  d.roll_time_constant_s = in(kMinTimeConstantS, kMaxTimeConstantS);
+  d.pitch_time_constant_s = in(kMinTimeConstantS, kMaxTimeConstantS);
+  d.command_latency_s = in(kMinLatencyS, kMaxLatencyS);
+  d.mean_wind_mps = in(0.0, kMaxMeanWindMps);
+  d.mean_wind_direction_rad = in(-M_PI, M_PI);
+  d.turbulence_xy_mps = in(kMinTurbulenceMps, kMaxTurbulenceMps);
+  d.gust_peak_mps = in(kMinGustPeakMps, kMaxGustPeakMps);
+  return d;
+}
+
+robustness::MissionSetup setupFor(const Draw& d, std::uint64_t seed)
+{
+  robustness::MissionSetup setup;
+  // config/m100_sim.yaml's vehicle stands on its skids; the rest are the Config defaults.
+  setup.sim.vehicle.landed_base_height_m = 0.148;
+  setup.sim.seed = seed;
+  setup.sim.vehicle.mass_kg = d.mass_kg;
+  setup.sim.vehicle.roll_time_constant_s = d.roll_time_constant_s;
+  setup.sim.vehicle.pitch_time_constant_s = d.pitch_time_constant_s;
+  setup.sim.autopilot.command_latency_s = d.command_latency_s;
+  setup.sim.disturbance.mean_wind_mps = d.mean_wind_mps;
+  setup.sim.disturbance.mean_wind_direction_rad = d.mean_wind_direction_rad;
+  setup.sim.disturbance.turbulence_xy_mps = d.turbulence_xy_mps;
+  setup.sim.disturbance.gust_min_peak_mps = std::min(kMinGustPeakMps, d.gust_peak_mps);
+  setup.sim.disturbance.gust_peak_mps = d.gust_peak_mps;
+  setup.localization.seed = seed;
+  return setup;
+}
+
+// numpy's default percentile (linear interpolation between order statistics).
+double percentile(std::vector<double> v, double p)
+{
+  std::sort(v.begin(), v.end());
+  const double index = p / 100.0 * (v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(index);
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (index - lo) * (v[hi] - v[lo]);
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  const int seeds = argc > 1 ? std::atoi(argv[1]) : 20;
+  if (seeds < 1)
+  {
+    std::fprintf(stderr, "usage: bench_robustness [seeds >= 1]\n");
+    return 2;
+  }
+  const double nominal_mass_kg = sim::QuadrotorModel::Config().mass_kg;
+  std::printf("robustness bench: %d seeds per mission, ground-truth localization, in-process\n",
+              seeds);
+  std::printf(
+      "  mass %.2f kg +-%.0f %%; roll and pitch time constants %.2f-%.2f s each "
+      "(the controller assumes %.2f s); command latency %.0f-%.0f ms;\n",
+      nominal_mass_kg, 100 * kMassSpread, kMinTimeConstantS, kMaxTimeConstantS,
+      control::DisturbanceObserverConfig().actuator_time_constant_s, 1000 * kMinLatencyS,
+      1000 * kMaxLatencyS);
+  std::printf(
+      "  wind: draft 0-%.1f m/s any direction, turbulence %.1f-%.1f m/s, gusts peaking "
+      "%.1f-%.1f m/s; other effects at their config/m100_sim.yaml defaults\n",
+      kMaxMeanWindMps, kMinTurbulenceMps, kMaxTurbulenceMps, kMinGustPeakMps, kMaxGustPeakMps);
+
+  struct Target
+  {
+    const char* mission;
+    double p5_under_5cm;
+    double p5_under_10cm;
+  };
+  const Target targets[] = {{"cylinder", 0.90, 1.0}, {"plane", 0.90, 1.0}, {"tunnel", 0.85, 1.0}};
+  bool all_met = true;
+  for (const Target& target : targets)
+  {
+    const std::string config = std::string(SURFACE_TELEOP_SOURCE_DIR) + "/config/";
+    const robustness::Scenario scenario =
+        robustness::loadScenario(config + "scenarios/" + target.mission + ".yaml");
+    const control::SurfaceSpec surface =
+        robustness::loadSurface(config + "surfaces/" + target.mission + ".yaml");
+    std::vector<double> under_5, under_10, excursion, overshoot;
+    int failed = 0;
+    double sim_s = 0.0;
+    const auto start = std::chrono::steady_clock::now();
+    for (int seed = 1; seed <= seeds; ++seed)
+    {
+      const Draw d = drawVehicle(seed, nominal_mass_kg);
+      const robustness::MissionResult r =
+          robustness::flyMission(scenario, surface, setupFor(d, seed));
+      if (!r.completed)
+      {
+        ++failed;
+        std::printf("  %s seed %d FAILED: %s\n", target.mission, seed, r.failure.c_str());
+        // A mission that did not fly counts as the worst flight, not as a missing one.
+        under_5.push_back(0.0);
+        under_10.push_back(0.0);
+        excursion.push_back(r.max_distance_m);
+        continue;
+      }
+      sim_s += r.mission_time_s;
+      under_5.push_back(r.under_5cm);
+      under_10.push_back(r.under_10cm);
+      excursion.push_back(r.max_distance_m);
+      overshoot.push_back(r.max_transition_overshoot_m);
+      if (r.under_10cm < 1.0 || r.under_5cm < target.p5_under_5cm)
+        std::printf(
+            "  %s seed %d: %.1f %% < 5 cm, %.1f %% < 10 cm, max %.1f cm (mass %.2f kg, "
+            "tau %.2f/%.2f s, latency %.0f ms, draft %.2f m/s, gusts %.1f m/s)\n",
+            target.mission, seed, 100 * r.under_5cm, 100 * r.under_10cm, 100 * r.max_distance_m,
+            d.mass_kg, d.roll_time_constant_s, d.pitch_time_constant_s, 1000 * d.command_latency_s,
+            d.mean_wind_mps, d.gust_peak_mps);
+    }
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double p5_5 = percentile(under_5, 5.0);
+    const double p5_10 = percentile(under_10, 5.0);
+    const bool met = failed == 0 && p5_5 >= target.p5_under_5cm && p5_10 >= target.p5_under_10cm;
+    all_met = all_met && met;
+    std::printf(
+        "%-8s under 5 cm  min %5.1f %%  p5 %5.1f %%  median %5.1f %%   (target p5 >= %.0f %%)\n",
+        target.mission, 100 * percentile(under_5, 0.0), 100 * p5_5, 100 * percentile(under_5, 50.0),
+        100 * target.p5_under_5cm);
+    std::printf(
+        "%-8s under 10 cm min %5.1f %%  p5 %5.1f %%  median %5.1f %%   (target p5 >= %.0f %%)\n",
+        "", 100 * percentile(under_10, 0.0), 100 * p5_10, 100 * percentile(under_10, 50.0),
+        100 * target.p5_under_10cm);
+    std::printf("%-8s max excursion: median %.1f cm, worst %.1f cm", "",
+                100 * percentile(excursion, 50.0), 100 * percentile(excursion, 100.0));
+    if (!overshoot.empty() && std::string(target.mission) == "tunnel")
+      std::printf("; transition overshoot median %.1f cm, worst %.1f cm",
+                  100 * percentile(overshoot, 50.0), 100 * percentile(overshoot, 100.0));
+    std::printf(
+        "\n%-8s %d flights, %d failed, %.0f s of mission flown in %.1f s on one core "
+        "(%.0fx real time): %s\n",
+        "", seeds, failed, sim_s, wall_s, sim_s / std::max(wall_s, 1e-9),
+        met ? "target met" : "TARGET MISSED");
+  }
+  return all_met ? 0 : 1;
+}
