@@ -140,10 +140,10 @@ int main(int argc, char** argv)
       {
         ++failed;
         std::printf("  %s seed %d FAILED: %s\n", target.mission, seed, r.failure.c_str());
-        // A mission that did not fly counts as the worst flight, not as a missing one.
+        // A mission that did not fly counts as the worst flight, not as a missing one; the
+        // excursion is over the flights that reached their mission window.
         under_5.push_back(0.0);
         under_10.push_back(0.0);
-        excursion.push_back(r.max_distance_m);
         continue;
       }
       sim_s += r.mission_time_s;
@@ -173,8 +173,10 @@ int main(int argc, char** argv)
         "%-8s under 10 cm min %5.1f %%  p5 %5.1f %%  median %5.1f %%   (target p5 >= %.0f %%)\n",
         "", 100 * percentile(under_10, 0.0), 100 * p5_10, 100 * percentile(under_10, 50.0),
         100 * target.p5_under_10cm);
-    std::printf("%-8s max excursion: median %.1f cm, worst %.1f cm", "",
-                100 * percentile(excursion, 50.0), 100 * percentile(excursion, 100.0));
+    if (!excursion.empty())
+      std::printf(
+          "%-8s max excursion over the %zu completed flights: median %.1f cm, worst %.1f cm", "",
+          excursion.size(), 100 * percentile(excursion, 50.0), 100 * percentile(excursion, 100.0));
     if (!overshoot.empty() && std::string(target.mission) == "tunnel")
       std::printf("; transition overshoot median %.1f cm, worst %.1f cm",
                   100 * percentile(overshoot, 50.0), 100 * percentile(overshoot, 100.0));

@@ -18,6 +18,8 @@ filter:                      # edge velocity filter, eqs. (10)-(14)
   activation_distance_m: 0.2 # d_act
   repulsion_gain: 1.0        # k_rep in (0, 1]
   braking_time_s: 0.6        # speed-aware activation (extension; 0: the paper's filter)
+  keep_inward_operator_velocity: true  # eq. (13) keeps an inward push (extension; false: the paper)
+  brake_on_measured_speed: true        # the fence brakes a gust's outward speed too (extension)
 
 feedback:                    # state feedback, eq. (16), and the DJI ANGLE + THRUST mode
   kp_horizontal: 2.0         # 1/s^2
@@ -27,7 +29,7 @@ feedback:                    # state feedback, eq. (16), and the DJI ANGLE + THR
   max_tilt_deg: 35.0         # the M100's limit
   hover_thrust_percent: 64.6  # the simulated M100 (doc/m100_sim.md): identify it on a real one
   min_thrust_percent: 10.0
-  max_thrust_percent: 80.0
+  max_thrust_percent: 100.0
   gravity_mps2: 9.80665
   curvature_feedforward: true
 

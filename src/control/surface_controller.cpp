@@ -437,7 +437,9 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
     {
       // eqs. (10)-(14) on the shaped input, then projection into I.
       const FilteredVelocity filtered =
-          filterVelocity(out.v_operator, projection.edges, config_.filter);
+          filterVelocity(out.v_operator, projection.edges, config_.filter,
+                         Eigen::Vector2d(state.velocity.dot(projection.frame.e2),
+                                         state.velocity.dot(projection.frame.e3)));
       out.v_filtered = filtered.v_t;
       out.active_edges = filtered.active_edges;
       out.v_des = filtered.v_t.x() * projection.frame.e2 + filtered.v_t.y() * projection.frame.e3;

@@ -28,15 +28,21 @@ double repulsionVelocity(double edge_distance_m, const VelocityFilterConfig& c)
 }
 
 FilteredVelocity filterVelocity(const Eigen::Vector2d& v_des_t, const std::vector<EdgeState>& edges,
-                                const VelocityFilterConfig& c)
+                                const VelocityFilterConfig& c, const Eigen::Vector2d& v_measured_t)
 {
   FilteredVelocity result;
   Eigen::Vector2d v = v_des_t;
   for (const EdgeState& edge : edges)
   {
-    const double d = edge.distance_m;
     // eq. (10): v = v_E u_E + v_E^perp u_E^perp; eq. (12): v_E is kept.
     const double v_perp = v.dot(edge.outward_t);
+    // Where the MAV will be after braking_time_s at the outward speed nobody asked for (a
+    // gust); the commanded part is already braked by the speed-aware activation below.
+    const double unasked_outward =
+        c.brake_on_measured_speed
+            ? std::max(0.0, v_measured_t.dot(edge.outward_t) - std::max(0.0, v_perp))
+            : 0.0;
+    const double d = edge.distance_m - c.braking_time_s * unasked_outward;
     const double activation =
         std::max(c.activation_distance_m, c.braking_time_s * std::max(0.0, v_perp));
     if (d > activation)
@@ -45,9 +51,10 @@ FilteredVelocity filterVelocity(const Eigen::Vector2d& v_des_t, const std::vecto
     double v_perp_filtered = v_perp;
     if (d <= 0.5 * c.activation_distance_m)
       // eq. (13)-(14): repulsion. The paper replaces the operator's normal component outright,
-      // which would stop a MAV at d_act / 2 even when the operator pushes inward; keeping the
-      // more inward of the two leaves the guarantee intact and the operator free to leave.
-      v_perp_filtered = std::min(repulsionVelocity(d, c), v_perp);
+      // which stops a MAV at d_act / 2 even when the operator pushes inward; keeping the more
+      // inward of the two leaves the guarantee intact and the operator free to leave.
+      v_perp_filtered = c.keep_inward_operator_velocity ? std::min(repulsionVelocity(d, c), v_perp)
+                                                        : repulsionVelocity(d, c);
     else if (v_perp > 0.0)
       v_perp_filtered = 0.0;  // eq. (13): outward component cancelled
     if (v_perp_filtered != v_perp || d <= 0.5 * c.activation_distance_m)

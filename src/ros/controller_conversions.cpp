@@ -86,6 +86,8 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("filter/activation_distance_m", &c.filter.activation_distance_m);
   p.read("filter/repulsion_gain", &c.filter.repulsion_gain);
   p.read("filter/braking_time_s", &c.filter.braking_time_s);
+  p.read("filter/keep_inward_operator_velocity", &c.filter.keep_inward_operator_velocity);
+  p.read("filter/brake_on_measured_speed", &c.filter.brake_on_measured_speed);
   c.filter.max_speed_mps = c.input.max_speed_mps;  // one v_max for eqs. (9) and (14)
   p.read("feedback/kp_horizontal", &c.feedback.kp_horizontal);
   p.read("feedback/kd_horizontal", &c.feedback.kd_horizontal);

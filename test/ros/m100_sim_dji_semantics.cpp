@@ -232,6 +232,9 @@ private:
 SimProbe* probe = nullptr;
 
 constexpr int kControllerFlag = 0x28;  // ANGLE + THRUST + YAW_RATE, ground frame
+// Hover command of the config/m100_sim.yaml vehicle: sqrt(3.4 kg * 9.81 / 80 N) through its
+// quadratic thrust curve.
+constexpr double kHoverThrustPercent = 64.6;
 constexpr int kAngleVerticalVelocityYawRate = 0x08;
 constexpr int kHorizontalPosition = 0x80;  // needs GPS: refused indoors
 }  // namespace
@@ -263,7 +266,7 @@ TEST(M100SimDjiSemantics, TheFlagDecidesTheMode)
 {
   ASSERT_TRUE(probe->callAuthority(true));
   // ANGLE in ground frame at yaw 0: x is the roll.
-  probe->stream(0.2, 0.0, 40.0, 0.0, kControllerFlag, 1.0);
+  probe->stream(0.2, 0.0, kHoverThrustPercent, 0.0, kControllerFlag, 1.0);
   EXPECT_NEAR(probe->roll(), 0.2, 0.03);
   // Same z = 0.5: a 0.5 m/s climb with VERTICAL_VELOCITY ...
   probe->stream(0.0, 0.0, 0.5, 0.0, kAngleVerticalVelocityYawRate, 2.0);
@@ -286,7 +289,7 @@ TEST(M100SimDjiSemantics, UnsupportedModeIsRefused)
 
 TEST(M100SimDjiSemantics, StoppedStreamLevelsTheVehicleNobodyHoldsItsPosition)
 {
-  probe->stream(0.0, 0.2, 40.0, 0.0, kControllerFlag, 1.0);
+  probe->stream(0.0, 0.2, kHoverThrustPercent, 0.0, kControllerFlag, 1.0);
   EXPECT_NEAR(probe->pitch(), 0.2, 0.03);
   probe->wait(1.0);
   EXPECT_NEAR(probe->roll(), 0.0, 0.02);
@@ -325,7 +328,7 @@ TEST(M100SimDjiSemantics, VelocityAndLocalPositionAtFiftyHertzFollowTheVehicle)
 TEST(M100SimDjiSemantics, SetpointsBeyondTheLimitsAreClampedLoggedAndCounted)
 {
   const long before = probe->simStatusValue("setpoints_clamped");
-  probe->stream(3.0, 0.0, 40.0, 0.0, kControllerFlag, 0.1);
+  probe->stream(3.0, 0.0, kHoverThrustPercent, 0.0, kControllerFlag, 0.1);
   probe->stream(0.0, 0.0, 0.0, 0.0, kAngleVerticalVelocityYawRate, 1.5);
   EXPECT_TRUE(probe->hasLogContaining("beyond the M100's limits", "roll 3 rad clamped"));
   EXPECT_GE(probe->simStatusValue("setpoints_clamped"), before + 3);

@@ -11,11 +11,14 @@ using Eigen::Vector2d;
 
 namespace
 {
-// The paper's filter: d_act 0.2 m, k_rep 1, v_max 0.5 m/s, no speed-aware activation.
+// The paper's filter: d_act 0.2 m, k_rep 1, v_max 0.5 m/s, no speed-aware activation, the
+// repulsion replacing the operator's normal component, commanded speed only.
 VelocityFilterConfig paper()
 {
   VelocityFilterConfig c;
   c.braking_time_s = 0.0;
+  c.keep_inward_operator_velocity = false;
+  c.brake_on_measured_speed = false;
   return c;
 }
 const VelocityFilterConfig kPaper = paper();
@@ -74,8 +77,60 @@ TEST(VelocityFilter, GivenInsideHalfActivationThenNormalVelocityPointsInward)
 
 TEST(VelocityFilter, GivenOperatorPushingInwardHarderThanRepulsionThenOperatorKept)
 {
-  const FilteredVelocity f = filterVelocity(Vector2d(0.0, -0.5), {topEdge(0.05)}, kPaper);
-  EXPECT_DOUBLE_EQ(f.v_t.y(), -0.5);
+  VelocityFilterConfig extension = kPaper;
+  extension.keep_inward_operator_velocity = true;
+  EXPECT_DOUBLE_EQ(filterVelocity(Vector2d(0.0, -0.5), {topEdge(0.05)}, extension).v_t.y(), -0.5);
+  // The paper's law replaces it with the repulsion (-0.25 m/s at 5 cm).
+  EXPECT_DOUBLE_EQ(filterVelocity(Vector2d(0.0, -0.5), {topEdge(0.05)}, kPaper).v_t.y(), -0.25);
+}
+
+TEST(VelocityFilter, GivenMeasuredOutwardSpeedThenTheFenceActsWhereTheMavWillBe)
+{
+  // Zero stick, 0.25 m from the edge (beyond d_act), a gust carrying the MAV out at 0.5 m/s:
+  // after braking_time_s (0.6 s) it would be 5 cm past the edge, so the full repulsion applies.
+  VelocityFilterConfig c;
+  const Vector2d gust(0.0, 0.5);
+  const FilteredVelocity braked = filterVelocity(Vector2d::Zero(), {topEdge(0.25)}, c, gust);
+  EXPECT_DOUBLE_EQ(braked.v_t.y(), -0.5);
+  EXPECT_EQ(braked.active_edges.size(), 1u);
+  // Commanded speed only: nothing to filter at zero stick.
+  c.brake_on_measured_speed = false;
+  EXPECT_EQ(filterVelocity(Vector2d::Zero(), {topEdge(0.25)}, c, gust).v_t, Vector2d::Zero());
+  // An inward measured speed changes nothing.
+  c.brake_on_measured_speed = true;
+  EXPECT_EQ(filterVelocity(Vector2d::Zero(), {topEdge(0.25)}, c, -gust).v_t, Vector2d::Zero());
+}
+
+TEST(VelocityFilter, GivenAGustOutwardAtZeroStickThenMeasuredSpeedBrakingKeepsTheMavCloser)
+{
+  // Closed loop along the normal of one edge in tele-operation at zero stick: the velocity loop
+  // of eq. (16), a = K_d (v_des - v) + gust, the filter giving v_des, the gust a 1-cosine
+  // peaking at 0.6 m/s^2 for 2.5 s outward (a 2 m/s gust on top of the 0.5 m/s draft, on the
+  // drag of the simulated M100), starting 25 cm inside the edge. The attitude lag is a
+  // first-order 0.25 s response of the commanded acceleration.
+  const auto max_excursion = [](bool measured)
+  {
+    VelocityFilterConfig c;
+    c.brake_on_measured_speed = measured;
+    const double kd = 2.8, dt = 0.01, tau = 0.25;
+    double x = -0.25, v = 0.0, a = 0.0, worst = -1e9;  // x: position beyond the edge (m)
+    for (int i = 0; i < 800; ++i)
+    {
+      const double t = i * dt;
+      const double gust = t < 2.5 ? 0.3 * (1.0 - std::cos(2.0 * M_PI * t / 2.5)) : 0.0;
+      const FilteredVelocity f =
+          filterVelocity(Vector2d::Zero(), {rightEdge(-x)}, c, Vector2d(v, 0.0));
+      a += dt / tau * (kd * (f.v_t.x() - v) - a);
+      v += (a + gust) * dt;
+      x += v * dt;
+      worst = std::max(worst, x);
+    }
+    return worst;
+  };
+  const double with_measured = max_excursion(true);
+  const double commanded_only = max_excursion(false);
+  EXPECT_LT(with_measured, commanded_only - 0.05);
+  EXPECT_LT(with_measured, 0.0);  // it stays inside the edge
 }
 
 TEST(VelocityFilter, GivenCornerThenBothOutwardComponentsCancelledAndSlidingKept)

@@ -23,7 +23,7 @@ struct StateFeedbackConfig
   // the simulated 3.4 kg M100 (doc/m100_sim.md, "Vehicle model").
   double hover_thrust_percent = 64.6;
   double min_thrust_percent = 10.0;
-  double max_thrust_percent = 80.0;
+  double max_thrust_percent = 100.0;  // the motors' own limit: 1.55 g at the 64.6 % hover
   double gravity_mps2 = 9.80665;
   // Adds the surface's centripetal acceleration to eq. (16) during tele-operation, so that
   // going round a cylinder does not need a radial error of v^2 / (r K_p) to turn (an extension

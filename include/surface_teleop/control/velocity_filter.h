@@ -23,6 +23,14 @@ struct VelocityFilterConfig
   // velocity loop and the autopilot's lag. With the paper's fixed d_act of 20 cm a MAV at
   // 0.5 m/s stops beyond the edge. 0 gives the paper's filter.
   double braking_time_s = 0.6;
+  // eq. (13) inside d_act / 2 (an extension when true): keep the more inward of the repulsion
+  // and the operator's normal velocity, so that an operator pushing inward is not slowed to the
+  // repulsion. False is the paper's law: the repulsion replaces the operator's component.
+  bool keep_inward_operator_velocity = true;
+  // Brake on the measured outward speed too (an extension): the filter's cases are taken at
+  // the distance the MAV will have after braking_time_s at its measured outward speed, so that
+  // a gust carrying it outwards at zero stick meets the fence early. False: commanded only.
+  bool brake_on_measured_speed = true;
 };
 
 std::string validate(const VelocityFilterConfig& config);
@@ -37,9 +45,11 @@ struct FilteredVelocity
   std::vector<std::string> active_edges;          // edges whose filter changed the input
 };
 
-// eqs. (10)-(13) over every outer edge of the active (sub-)surface.
+// eqs. (10)-(13) over every outer edge of the active (sub-)surface. v_measured_t is the MAV's
+// velocity in the same tangential basis (used by brake_on_measured_speed).
 FilteredVelocity filterVelocity(const Eigen::Vector2d& v_des_t, const std::vector<EdgeState>& edges,
-                                const VelocityFilterConfig& config);
+                                const VelocityFilterConfig& config,
+                                const Eigen::Vector2d& v_measured_t = Eigen::Vector2d::Zero());
 
 }  // namespace control
 }  // namespace surface_teleop
