@@ -17,6 +17,10 @@ namespace
 // IN_AIR_STANDBY then): settled, so that the climb-rate loop's integral holds the hover it found.
 constexpr double kTakeoffToleranceM = 0.03;
 constexpr double kTakeoffSettledSpeedMps = 0.03;
+// The climb-rate integral runs only within this error (conditional anti-windup): a large error
+// (a step of the climb-rate setpoint, a fall in THRUST mode) is the proportional term's job, and
+// integrating it would overshoot; a bias leaves an error of bias / (m k_v), well inside.
+constexpr double kIntegralBandMps = 0.5;
 // Distance and speed under which the go-home task has arrived over home and lands.
 constexpr double kHomeReachedM = 0.1;
 constexpr double kHomeReachedSpeedMps = 0.05;
@@ -367,7 +371,7 @@ double M100Autopilot::thrustForClimbRate(double vz_mps, const QuadrotorModel::St
   // Vertical acceleration a_z = k (vz_des - vz) + integral + drag at vz_des;
   // thrust T = m (g + a_z) / (cos(roll) cos(pitch)), then the command through the thrust curve.
   const double error = vz_mps - state.velocity_mps.z();
-  if (!state.on_ground)
+  if (!state.on_ground && std::abs(error) < kIntegralBandMps)
     vertical_integral_mps2_ = clamp(
         vertical_integral_mps2_ + config_.vertical_velocity_integral_gain_1_s2 * error * step_s_,
         config_.max_vertical_integral_mps2);
