@@ -10,6 +10,7 @@ surface_teleop_core_library(control SOURCES
   src/control/yaw_controller.cpp
   src/control/command_guard.cpp
   src/control/disturbance_observer.cpp
+  src/control/state_predictor.cpp
   src/control/surface_controller.cpp)
 
 surface_teleop_unit_test(control_surfaces_test SOURCES test/unit/control_surfaces_test.cpp

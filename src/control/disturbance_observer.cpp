@@ -42,6 +42,23 @@ void DisturbanceObserver::update(const Eigen::Vector3d& velocity,
   const double tau = config_.actuator_time_constant_s;
   applied_acceleration_ += (tau > 0.0 ? std::min(1.0, dt_s / tau) : 1.0) *
                            (commanded_acceleration - applied_acceleration_);
+  correct(velocity, dt_s);
+}
+
+void DisturbanceObserver::updateWithApplied(const Eigen::Vector3d& velocity,
+                                            const Eigen::Vector3d& applied_acceleration,
+                                            double dt_s)
+{
+  if (!initialised_)
+    reset(velocity);
+  if (!(dt_s > 0.0))
+    return;
+  applied_acceleration_ = applied_acceleration;
+  correct(velocity, dt_s);
+}
+
+void DisturbanceObserver::correct(const Eigen::Vector3d& velocity, double dt_s)
+{
   // Critically damped observer: gains 2 w and w^2.
   const double w = config_.bandwidth_radps;
   const Eigen::Vector3d innovation = velocity - velocity_estimate_;

@@ -86,7 +86,8 @@ std::string validate(const ControllerConfig& c)
        {prefixed("input", validate(c.input)), prefixed("filter", validate(c.filter)),
         prefixed("feedback", validate(c.feedback)), prefixed("yaw", validate(c.yaw)),
         prefixed("guard", validate(c.guard)), prefixed("mission", validate(c.mission)),
-        prefixed("disturbance", validate(c.disturbance))})
+        prefixed("disturbance", validate(c.disturbance)),
+        prefixed("prediction", validate(c.prediction))})
   {
     if (!reason.empty())
       return reason;
@@ -104,7 +105,11 @@ std::string validate(const ControllerConfig& c)
 }
 
 SurfaceController::SurfaceController(const ControllerConfig& config)
-  : config_(config), guard_(config.guard), yaw_(config.yaw), disturbance_(config.disturbance)
+  : config_(config),
+    guard_(config.guard),
+    yaw_(config.yaw),
+    disturbance_(config.disturbance),
+    predictor_(config.prediction)
 {
   const std::string reason = validate(config);
   if (!reason.empty())
@@ -320,6 +325,17 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
   now_s_ = state.stamp_s;
   last_state_ = state;
   has_state_ = true;
+  // The disturbance is estimated on the measurement, against the acceleration the vehicle was
+  // given at its stamp; eq. (16) then acts on `fed`, the state predicted to when the setpoint
+  // sent now takes effect (the measured one with prediction/enabled false).
+  predictor_.advance(state.stamp_s);
+  if (config_.prediction.enabled)
+    disturbance_.updateWithApplied(state.velocity, predictor_.appliedAcceleration(), dt);
+  else
+    disturbance_.update(state.velocity, commanded_acceleration_, dt);
+  VehicleState fed = state;
+  predictor_.predict(state.position, state.velocity, disturbance_.estimate(), &fed.position,
+                     &fed.velocity);
 
   ControlOutput out;
   const OperatorCommand command = guard_.current(now_s_);
@@ -344,7 +360,7 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
   Projection projection;
   if (surface_)
   {
-    projection = surface_->project(state.position, subplane_);
+    projection = surface_->project(fed.position, subplane_);
     subplane_ = projection.subplane;
     out.distance_to_surface_m = surface_->distance(state.position);
   }
@@ -383,6 +399,7 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
       // The autopilot (or nobody) flies: no setpoint, and the yaw restarts from the current one.
       yaw_.reset(state.yaw_rad);
       disturbance_.reset(state.velocity);
+      predictor_.reset();
       commanded_acceleration_.setZero();
       out.state = state_;
       out.xi_des = state.position;
@@ -438,23 +455,22 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
       // eqs. (10)-(14) on the shaped input, then projection into I.
       const FilteredVelocity filtered =
           filterVelocity(out.v_operator, projection.edges, config_.filter,
-                         Eigen::Vector2d(state.velocity.dot(projection.frame.e2),
-                                         state.velocity.dot(projection.frame.e3)));
+                         Eigen::Vector2d(fed.velocity.dot(projection.frame.e2),
+                                         fed.velocity.dot(projection.frame.e3)));
       out.v_filtered = filtered.v_t;
       out.active_edges = filtered.active_edges;
       out.v_des = filtered.v_t.x() * projection.frame.e2 + filtered.v_t.y() * projection.frame.e3;
       out.xi_des = projection.xi_des;
       out.on_surface = true;
       if (config_.feedback.curvature_feedforward)
-        a_ff = surface_->curvatureAcceleration(projection, state.velocity);
+        a_ff = surface_->curvatureAcceleration(projection, fed.velocity);
       break;
     }
   }
   out.state = state_;
 
-  disturbance_.update(state.velocity, commanded_acceleration_, dt);
   out.disturbance = disturbance_.estimate();
-  out.u = stateFeedback(out.xi_des, out.v_des, state.position, state.velocity, config_.feedback,
+  out.u = stateFeedback(out.xi_des, out.v_des, fed.position, fed.velocity, config_.feedback,
                         a_ff - out.disturbance);
   double automatic_yaw = 0.0;
   const bool has_automatic =
@@ -467,6 +483,7 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
   out.yaw_des_rad = yaw_.reference();
   out.attitude = toAttitudeThrust(out.u, state.yaw_rad, config_.feedback);
   commanded_acceleration_ = accelerationOf(out.attitude, state.yaw_rad, config_.feedback);
+  predictor_.commanded(commanded_acceleration_);
   out.send_setpoint = true;
   return out;
 }

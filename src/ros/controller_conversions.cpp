@@ -129,6 +129,13 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("disturbance/bandwidth_radps", &c.disturbance.bandwidth_radps);
   p.read("disturbance/max_estimate_mps2", &c.disturbance.max_estimate_mps2);
   p.read("disturbance/actuator_time_constant_s", &c.disturbance.actuator_time_constant_s);
+  p.read("prediction/enabled", &c.prediction.enabled);
+  p.read("prediction/localization_latency_s", &c.prediction.localization_latency_s);
+  p.read("prediction/command_latency_s", &c.prediction.command_latency_s);
+  p.read("prediction/lookahead_s", &c.prediction.lookahead_s);
+  p.read("prediction/attitude_time_constant_s", &c.prediction.attitude_time_constant_s);
+  p.read("prediction/attitude_damping_ratio", &c.prediction.attitude_damping_ratio);
+  p.read("prediction/vertical_time_constant_s", &c.prediction.vertical_time_constant_s);
   p.read("anticipation/tunnel_junction_radius_m", &c.anticipation.tunnel_junction_radius_m);
   p.read("anticipation/lookahead_s", &c.anticipation.anticipation_s);
   const std::string reason = control::validate(c);

@@ -40,6 +40,12 @@ public:
   void update(const Eigen::Vector3d& velocity, const Eigen::Vector3d& commanded_acceleration,
               double dt_s);
 
+  // One step when the acceleration the vehicle was given at the measurement's time is known
+  // (the state predictor's autopilot model, latency and attitude response included): the
+  // first-order actuator_time_constant_s model is then not used.
+  void updateWithApplied(const Eigen::Vector3d& velocity,
+                         const Eigen::Vector3d& applied_acceleration, double dt_s);
+
   // d (m/s^2, map); zero when disabled.
   Eigen::Vector3d estimate() const
   {
@@ -47,6 +53,8 @@ public:
   }
 
 private:
+  void correct(const Eigen::Vector3d& velocity, double dt_s);
+
   DisturbanceObserverConfig config_;
   bool initialised_ = false;
   Eigen::Vector3d velocity_estimate_ = Eigen::Vector3d::Zero();

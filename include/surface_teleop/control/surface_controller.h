@@ -11,6 +11,7 @@
 #include "surface_teleop/control/disturbance_observer.h"
 #include "surface_teleop/control/input_shaping.h"
 #include "surface_teleop/control/state_feedback.h"
+#include "surface_teleop/control/state_predictor.h"
 #include "surface_teleop/control/surface.h"
 #include "surface_teleop/control/velocity_filter.h"
 #include "surface_teleop/control/yaw_controller.h"
@@ -80,6 +81,9 @@ struct ControllerConfig
   CommandGuardConfig guard;
   MissionConfig mission;
   DisturbanceObserverConfig disturbance;
+  // Latency compensation (an extension): eq. (16) acts on the state predicted over the
+  // localization and command latencies, not on the late measured one.
+  StatePredictorConfig prediction;
   // Tunnel junction anticipation (an extension); the paper's sharp switch with radius 0.
   SurfaceOptions anticipation{0.2, 0.2};
 };
@@ -195,6 +199,7 @@ private:
   CommandGuard guard_;
   YawController yaw_;
   DisturbanceObserver disturbance_;
+  StatePredictor predictor_;
   Eigen::Vector3d commanded_acceleration_ = Eigen::Vector3d::Zero();
   TransitionCallback on_transition_;
 

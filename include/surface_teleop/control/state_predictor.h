@@ -1,0 +1,99 @@
+// Forward prediction of the vehicle's state over the loop's known latencies (a Smith-predictor
+// -like compensation, an extension of the paper's controller). The pose the controller gets is
+// localization_latency_s old, and a setpoint sent now acts command_latency_s later through the
+// autopilot's attitude response; eq. (16) on the measured state therefore answers an error that
+// is about 0.1-0.2 s old, and with the M100's 0.2-0.35 s attitude response the loop limit-cycles
+// (doc/benchmarks.md, "Robustness"). The predictor keeps the acceleration commands it was given,
+// runs them through a model of the autopilot (the command latency, then a second-order response
+// on the horizontal axes, first-order on the vertical one) and integrates the model's
+// acceleration plus the disturbance estimate from the measured state over
+// localization_latency_s + command_latency_s + lookahead_s: the state the next command acts on.
+// The model's acceleration at the measurement time is also what the disturbance observer needs.
+// Not thread-safe: one instance per control loop.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <deque>
+#include <string>
+
+namespace surface_teleop
+{
+namespace control
+{
+struct StatePredictorConfig
+{
+  bool enabled = true;
+  // From the pose's stamp to the controller's step (the ground-truth stand-in's 50 ms; the
+  // state estimator's own latency on the VO).
+  double localization_latency_s = 0.05;
+  // From a setpoint sent to the autopilot acting on it (the DJI link and the flight controller:
+  // 20-100 ms; the middle of that range).
+  double command_latency_s = 0.06;
+  // Beyond the latencies, the state is taken this much further ahead along the model with the
+  // last command held: it turns part of the attitude lag into a lead.
+  double lookahead_s = 0.0;
+  // The autopilot's horizontal response (roll and pitch, second order with w_n = 2 zeta / tau:
+  // tau is the response's mean delay) and its vertical (thrust) response, first order.
+  double attitude_time_constant_s = 0.24;
+  double attitude_damping_ratio = 0.7;
+  double vertical_time_constant_s = 0.05;
+};
+
+std::string validate(const StatePredictorConfig& config);
+
+class StatePredictor
+{
+public:
+  explicit StatePredictor(const StatePredictorConfig& config = StatePredictorConfig());
+
+  // Forgets the commands and restarts the model at zero acceleration (on the ground, in a task).
+  void reset();
+
+  // Advances the autopilot model to the measurement stamp `stamp_s` (non-decreasing).
+  void advance(double stamp_s);
+
+  // The model's acceleration (map, m/s^2) at the last advance() stamp: what the vehicle was
+  // given at the time of the measurement.
+  Eigen::Vector3d appliedAcceleration() const
+  {
+    return applied_;
+  }
+
+  // The state at stamp + horizon from the state measured at the last advance() stamp, with
+  // `disturbance` (m/s^2) acting on top of the model's acceleration. Disabled: unchanged.
+  void predict(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
+               const Eigen::Vector3d& disturbance, Eigen::Vector3d* predicted_position,
+               Eigen::Vector3d* predicted_velocity) const;
+
+  // The acceleration command (map, m/s^2) sent at the step of the last advance() stamp.
+  void commanded(const Eigen::Vector3d& acceleration);
+
+  // localization_latency_s + command_latency_s + lookahead_s (0 when disabled).
+  double horizon() const;
+
+private:
+  struct Command
+  {
+    double effective_s;  // measurement-stamp time at which the autopilot acts on it
+    Eigen::Vector3d acceleration;
+  };
+  struct Model
+  {
+    Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
+    Eigen::Vector3d jerk = Eigen::Vector3d::Zero();  // horizontal axes only
+  };
+
+  Eigen::Vector3d inputAt(double t_s) const;
+  void step(const Eigen::Vector3d& input, double dt_s, Model* model) const;
+
+  StatePredictorConfig config_;
+  std::deque<Command> commands_;
+  Model model_;
+  Eigen::Vector3d applied_ = Eigen::Vector3d::Zero();
+  double stamp_s_ = 0.0;
+  bool started_ = false;
+};
+
+}  // namespace control
+}  // namespace surface_teleop

@@ -1,0 +1,135 @@
+#include "surface_teleop/control/state_predictor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace surface_teleop
+{
+namespace control
+{
+namespace
+{
+// Integration step of the model: well below the fastest modelled response (w_n up to 2 zeta /
+// 0.05 s) and cheap (a 0.3 s horizon is 120 steps).
+constexpr double kModelStepS = 0.0025;
+}  // namespace
+
+std::string validate(const StatePredictorConfig& c)
+{
+  std::ostringstream out;
+  const auto in = [&out](const char* name, double v, double lo, double hi)
+  {
+    if (out.tellp() == 0 && !(v >= lo && v <= hi))
+      out << name << " must be in [" << lo << ", " << hi << "] (got " << v << ")";
+  };
+  in("localization_latency_s", c.localization_latency_s, 0.0, 0.5);
+  in("command_latency_s", c.command_latency_s, 0.0, 0.5);
+  in("lookahead_s", c.lookahead_s, 0.0, 0.5);
+  in("attitude_time_constant_s", c.attitude_time_constant_s, 0.02, 1.0);
+  in("attitude_damping_ratio", c.attitude_damping_ratio, 0.3, 2.0);
+  in("vertical_time_constant_s", c.vertical_time_constant_s, 0.0, 1.0);
+  return out.str();
+}
+
+StatePredictor::StatePredictor(const StatePredictorConfig& config) : config_(config) {}
+
+void StatePredictor::reset()
+{
+  commands_.clear();
+  model_ = Model();
+  applied_.setZero();
+  started_ = false;
+}
+
+double StatePredictor::horizon() const
+{
+  return config_.enabled
+             ? config_.localization_latency_s + config_.command_latency_s + config_.lookahead_s
+             : 0.0;
+}
+
+Eigen::Vector3d StatePredictor::inputAt(double t_s) const
+{
+  // The last command the autopilot acts on at t_s (commands are in effective-time order).
+  Eigen::Vector3d input = Eigen::Vector3d::Zero();
+  for (const Command& c : commands_)
+  {
+    if (c.effective_s > t_s + 1e-9)
+      break;
+    input = c.acceleration;
+  }
+  return input;
+}
+
+void StatePredictor::step(const Eigen::Vector3d& input, double dt_s, Model* m) const
+{
+  const double zeta = config_.attitude_damping_ratio;
+  const double w = 2.0 * zeta / config_.attitude_time_constant_s;
+  for (int axis = 0; axis < 2; ++axis)
+  {
+    m->jerk[axis] +=
+        dt_s * (w * w * (input[axis] - m->acceleration[axis]) - 2.0 * zeta * w * m->jerk[axis]);
+    m->acceleration[axis] += dt_s * m->jerk[axis];
+  }
+  const double tau_z = config_.vertical_time_constant_s;
+  m->acceleration.z() +=
+      (tau_z > 0.0 ? std::min(1.0, dt_s / tau_z) : 1.0) * (input.z() - m->acceleration.z());
+}
+
+void StatePredictor::advance(double stamp_s)
+{
+  if (!started_)
+  {
+    stamp_s_ = stamp_s;
+    started_ = true;
+    return;
+  }
+  for (double t = stamp_s_; t < stamp_s - 1e-9;)
+  {
+    const double h = std::min(kModelStepS, stamp_s - t);
+    step(inputAt(t), h, &model_);
+    t += h;
+  }
+  stamp_s_ = std::max(stamp_s_, stamp_s);
+  applied_ = model_.acceleration;
+  // Keep the command in effect now and the later ones.
+  while (commands_.size() > 1 && commands_[1].effective_s <= stamp_s_ + 1e-9)
+    commands_.pop_front();
+}
+
+void StatePredictor::commanded(const Eigen::Vector3d& acceleration)
+{
+  const double effective = stamp_s_ + config_.localization_latency_s + config_.command_latency_s;
+  // A repeated stamp replaces its own command rather than queueing a second one.
+  while (!commands_.empty() && commands_.back().effective_s >= effective - 1e-9)
+    commands_.pop_back();
+  commands_.push_back(Command{effective, acceleration});
+}
+
+void StatePredictor::predict(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
+                             const Eigen::Vector3d& disturbance,
+                             Eigen::Vector3d* predicted_position,
+                             Eigen::Vector3d* predicted_velocity) const
+{
+  Eigen::Vector3d p = position;
+  Eigen::Vector3d v = velocity;
+  Model m = model_;
+  const double end = stamp_s_ + horizon();
+  for (double t = stamp_s_; t < end - 1e-9;)
+  {
+    const double h = std::min(kModelStepS, end - t);
+    const Eigen::Vector3d a_before = m.acceleration;
+    step(inputAt(t), h, &m);
+    // Trapezoidal in the acceleration: second-order accurate over the horizon.
+    const Eigen::Vector3d a = 0.5 * (a_before + m.acceleration) + disturbance;
+    p += h * v + 0.5 * h * h * a;
+    v += h * a;
+    t += h;
+  }
+  *predicted_position = p;
+  *predicted_velocity = v;
+}
+
+}  // namespace control
+}  // namespace surface_teleop
