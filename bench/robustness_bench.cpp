@@ -60,9 +60,11 @@ Draw drawVehicle(std::uint64_t seed, double nominal_mass_kg)
   return d;
 }
 
-robustness::MissionSetup setupFor(const Draw& d, std::uint64_t seed)
+robustness::MissionSetup setupFor(const Draw& d, std::uint64_t seed,
+                                  const control::ControllerConfig& controller)
 {
   robustness::MissionSetup setup;
+  setup.controller = controller;
   // config/m100_sim.yaml's vehicle stands on its skids; the rest are the Config defaults.
   setup.sim.vehicle.landed_base_height_m = 0.148;
   setup.sim.seed = seed;
@@ -103,10 +105,11 @@ int main(int argc, char** argv)
               seeds);
   std::printf(
       "  mass %.2f kg +-%.0f %%; roll and pitch time constants %.2f-%.2f s each "
-      "(the controller assumes %.2f s); command latency %.0f-%.0f ms;\n",
+      "(the controller's model: %.2f s); command latency %.0f-%.0f ms (the controller's: %.0f "
+      "ms);\n",
       nominal_mass_kg, 100 * kMassSpread, kMinTimeConstantS, kMaxTimeConstantS,
-      control::DisturbanceObserverConfig().actuator_time_constant_s, 1000 * kMinLatencyS,
-      1000 * kMaxLatencyS);
+      control::StatePredictorConfig().attitude_time_constant_s, 1000 * kMinLatencyS,
+      1000 * kMaxLatencyS, 1000 * control::StatePredictorConfig().command_latency_s);
   std::printf(
       "  wind: draft 0-%.1f m/s any direction, turbulence %.1f-%.1f m/s, gusts peaking "
       "%.1f-%.1f m/s; other effects at their config/m100_sim.yaml defaults\n",
@@ -135,7 +138,7 @@ int main(int argc, char** argv)
     {
       const Draw d = drawVehicle(seed, nominal_mass_kg);
       const robustness::MissionResult r =
-          robustness::flyMission(scenario, surface, setupFor(d, seed));
+          robustness::flyMission(scenario, surface, setupFor(d, seed, control::ControllerConfig()));
       if (!r.completed)
       {
         ++failed;
@@ -185,6 +188,28 @@ int main(int argc, char** argv)
         "(%.0fx real time): %s\n",
         "", seeds, failed, sim_s, wall_s, sim_s / std::max(wall_s, 1e-9),
         met ? "target met" : "TARGET MISSED");
+
+    // The same seeds without the latency compensation and with the paper's horizontal gains:
+    // the controller before the prediction (doc/benchmarks.md, "Robustness").
+    control::ControllerConfig before;
+    before.prediction.enabled = false;
+    before.feedback.kp_horizontal = 2.0;
+    before.feedback.kd_horizontal = 2.8;
+    std::vector<double> before_5, before_10;
+    int before_failed = 0;
+    for (int seed = 1; seed <= seeds; ++seed)
+    {
+      const robustness::MissionResult r = robustness::flyMission(
+          scenario, surface, setupFor(drawVehicle(seed, nominal_mass_kg), seed, before));
+      before_failed += r.completed ? 0 : 1;
+      before_5.push_back(r.completed ? r.under_5cm : 0.0);
+      before_10.push_back(r.completed ? r.under_10cm : 0.0);
+    }
+    std::printf(
+        "%-8s before (no prediction, K_p 2, K_d 2.8), same seeds: under 5 cm p5 %.1f %% median "
+        "%.1f %%, under 10 cm p5 %.1f %%, %d failed\n",
+        "", 100 * percentile(before_5, 5.0), 100 * percentile(before_5, 50.0),
+        100 * percentile(before_10, 5.0), before_failed);
   }
   return all_met ? 0 : 1;
 }

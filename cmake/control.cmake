@@ -20,6 +20,9 @@ surface_teleop_unit_test(control_velocity_filter_test
                          LIBS surface_teleop_control)
 surface_teleop_unit_test(control_feedback_test SOURCES test/unit/control_feedback_test.cpp
                          LIBS surface_teleop_control)
+surface_teleop_unit_test(control_state_predictor_test
+                         SOURCES test/unit/control_state_predictor_test.cpp
+                         LIBS surface_teleop_control)
 surface_teleop_unit_test(control_mission_test SOURCES test/unit/control_mission_test.cpp
                          LIBS surface_teleop_control)
 

@@ -22,8 +22,8 @@ filter:                      # edge velocity filter, eqs. (10)-(14)
   brake_on_measured_speed: true        # the fence brakes a gust's outward speed too (extension)
 
 feedback:                    # state feedback, eq. (16), and the DJI ANGLE + THRUST mode
-  kp_horizontal: 2.0         # 1/s^2
-  kd_horizontal: 2.8         # 1/s
+  kp_horizontal: 3.0         # 1/s^2 (the paper: 2; retuned with prediction/*, doc/benchmarks.md)
+  kd_horizontal: 4.0         # 1/s (the paper: 2.8)
   kp_vertical: 2.0           # 1/s^2
   kd_vertical: 2.5           # 1/s
   max_tilt_deg: 35.0         # the M100's limit
@@ -53,7 +53,16 @@ disturbance:                 # disturbance observer (extension: wind, drag, imba
   enabled: true
   bandwidth_radps: 2.0
   max_estimate_mps2: 2.5
-  actuator_time_constant_s: 0.2  # the autopilot's attitude response
+  actuator_time_constant_s: 0.2  # the autopilot's attitude response (only with prediction off)
+
+prediction:                  # latency compensation (extension): eq. (16) on the predicted state
+  enabled: true
+  localization_latency_s: 0.05   # pose stamp to the controller's step
+  command_latency_s: 0.06        # setpoint to the autopilot acting on it (DJI: 20-100 ms)
+  lookahead_s: 0.0               # further ahead with the last command held
+  attitude_time_constant_s: 0.24 # second-order roll/pitch response: mean delay ...
+  attitude_damping_ratio: 0.7    # ... and damping (w_n = 2 zeta / tau)
+  vertical_time_constant_s: 0.05 # thrust response, first order
 
 anticipation:                # tunnel plane transitions (extension; 0 m: the paper's switch)
   tunnel_junction_radius_m: 0.2

@@ -39,6 +39,7 @@ void StatePredictor::reset()
   commands_.clear();
   model_ = Model();
   applied_.setZero();
+  yaw_rate_radps_ = 0.0;
   started_ = false;
 }
 
@@ -98,8 +99,16 @@ void StatePredictor::advance(double stamp_s)
     commands_.pop_front();
 }
 
-void StatePredictor::commanded(const Eigen::Vector3d& acceleration)
+double StatePredictor::predictYaw(double yaw_rad) const
 {
+  if (!config_.enabled)
+    return yaw_rad;
+  return yaw_rad + yaw_rate_radps_ * (horizon() + config_.attitude_time_constant_s);
+}
+
+void StatePredictor::commanded(const Eigen::Vector3d& acceleration, double yaw_rate_radps)
+{
+  yaw_rate_radps_ = yaw_rate_radps;
   const double effective = stamp_s_ + config_.localization_latency_s + config_.command_latency_s;
   // A repeated stamp replaces its own command rather than queueing a second one.
   while (!commands_.empty() && commands_.back().effective_s >= effective - 1e-9)

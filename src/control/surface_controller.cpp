@@ -481,9 +481,10 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
       yaw_.update(static_cast<OrientationMode>(command.orientation_mode), omega, state.yaw_rad,
                   has_automatic, automatic_yaw, dt, automatic_rate);
   out.yaw_des_rad = yaw_.reference();
-  out.attitude = toAttitudeThrust(out.u, state.yaw_rad, config_.feedback);
-  commanded_acceleration_ = accelerationOf(out.attitude, state.yaw_rad, config_.feedback);
-  predictor_.commanded(commanded_acceleration_);
+  const double acting_yaw = predictor_.predictYaw(state.yaw_rad);
+  out.attitude = toAttitudeThrust(out.u, acting_yaw, config_.feedback);
+  commanded_acceleration_ = accelerationOf(out.attitude, acting_yaw, config_.feedback);
+  predictor_.commanded(commanded_acceleration_, out.yaw_rate_cmd_radps);
   out.send_setpoint = true;
   return out;
 }

@@ -38,26 +38,54 @@ TEST(ClosedLoopMission, ScenarioAndSurfaceFilesAreRead)
 
 TEST(ClosedLoopMission, EachMissionFliesToTheEndOnTheDefaultVehicle)
 {
-  // The default (harder) M100 of config/m100_sim.yaml, ground-truth localization. A regression
-  // guard at what the controller flies today on it (cylinder 94 % under 5 cm, plane and tunnel
-  // alike; the ROS cylinder mission measured 93.1 % / 99.9 %, max 10.1 cm): issue 10's targets
-  // (95 % and 100 % under 10 cm) are NOT met yet, see doc/benchmarks.md, "Robustness".
+  // The default (harder) M100 of config/m100_sim.yaml, ground-truth localization, the default
+  // controller (state prediction on): issue 10's mission targets, 95 % (tunnel 90 %) under 5 cm
+  // and all the time under 10 cm.
   for (const std::string mission : {"cylinder", "plane", "tunnel"})
   {
     const MissionResult r = fly(mission);
     ASSERT_TRUE(r.completed) << mission << ": " << r.failure;
     EXPECT_GT(r.mission_time_s, 100.0) << mission;
-    EXPECT_GE(r.under_5cm, 0.90) << mission;
-    EXPECT_GE(r.under_10cm, 0.98) << mission;
-    EXPECT_LT(r.max_distance_m, 0.20) << mission;
+    EXPECT_GE(r.under_5cm, mission == "tunnel" ? 0.90 : 0.95) << mission;
+    EXPECT_GE(r.under_10cm, 1.0) << mission;
+    EXPECT_LT(r.max_distance_m, 0.10) << mission;
     if (mission == "tunnel")
     {
       EXPECT_GE(r.transitions, 2);
-      EXPECT_LT(r.max_transition_overshoot_m, 0.15);
+      EXPECT_LT(r.max_transition_overshoot_m, 0.10);
     }
     else
       EXPECT_GE(r.fence_activations, 2) << mission;
   }
+}
+
+TEST(ClosedLoopMission, ThePredictionKeepsALateOrSlowVehicleOnTheSurface)
+{
+  // Two corners of the robustness bench's draw: 100 ms command latency, and 0.35 s attitude
+  // time constants (the controller models 60 ms and 0.24 s). Without the prediction and with
+  // the paper's gains the approach limit-cycles and never captures the surface at 100 ms; with
+  // it the cylinder flies to the end within 10 cm. (Both at once still limit-cycle:
+  // doc/benchmarks.md, "Robustness".)
+  MissionSetup late;
+  late.sim.autopilot.command_latency_s = 0.10;
+  MissionSetup slow;
+  slow.sim.vehicle.roll_time_constant_s = 0.35;
+  slow.sim.vehicle.pitch_time_constant_s = 0.35;
+  for (const MissionSetup& setup : {late, slow})
+  {
+    const MissionResult r = fly("cylinder", setup);
+    ASSERT_TRUE(r.completed) << r.failure;
+    EXPECT_GE(r.under_5cm, 0.90);
+    EXPECT_GE(r.under_10cm, 0.99);
+  }
+
+  MissionSetup before = late;
+  before.controller.prediction.enabled = false;
+  before.controller.feedback.kp_horizontal = 2.0;
+  before.controller.feedback.kd_horizontal = 2.8;
+  before.timeout_s = 60.0;
+  const MissionResult r = fly("cylinder", before);
+  EXPECT_FALSE(r.completed) << "without the prediction: " << r.under_5cm << " under 5 cm";
 }
 
 }  // namespace robustness

@@ -14,8 +14,11 @@ namespace control
 {
 struct StateFeedbackConfig
 {
-  double kp_horizontal = 2.0;                 // K_p, horizontal axes (1/s^2)
-  double kd_horizontal = 2.8;                 // K_d, horizontal axes (1/s)
+  // Horizontal gains tuned on the robustness bench with the state prediction on (doc/benchmarks.md,
+  // "Robustness"): K_p 3, K_d 4 hold a 2 m/s gust within about 12 cm and stay stable on 50
+  // drawn vehicles; K_p 4, K_d 4.5 limit-cycle on the slowest ones. The paper flew 2 and 2.8.
+  double kp_horizontal = 3.0;                 // K_p, horizontal axes (1/s^2)
+  double kd_horizontal = 4.0;                 // K_d, horizontal axes (1/s)
   double kp_vertical = 2.0;                   // K_p, vertical axis (1/s^2)
   double kd_vertical = 2.5;                   // K_d, vertical axis (1/s)
   double max_tilt_rad = 35.0 * M_PI / 180.0;  // DJI M100 limit

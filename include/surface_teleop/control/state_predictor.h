@@ -66,8 +66,15 @@ public:
                const Eigen::Vector3d& disturbance, Eigen::Vector3d* predicted_position,
                Eigen::Vector3d* predicted_velocity) const;
 
-  // The acceleration command (map, m/s^2) sent at the step of the last advance() stamp.
-  void commanded(const Eigen::Vector3d& acceleration);
+  // The heading at which the roll and pitch sent now will act: the measured yaw advanced at the
+  // last commanded yaw rate over the horizon and the attitude response's mean delay (in a spin
+  // at 0.5 rad/s the vehicle turns by 10 deg over them, and the tilt sent for the measured yaw
+  // pushes 10 deg off; the loop's margin loses as much). Disabled: unchanged.
+  double predictYaw(double yaw_rad) const;
+
+  // The acceleration (map, m/s^2) and yaw rate (rad/s) commanded at the step of the last
+  // advance() stamp.
+  void commanded(const Eigen::Vector3d& acceleration, double yaw_rate_radps);
 
   // localization_latency_s + command_latency_s + lookahead_s (0 when disabled).
   double horizon() const;
@@ -91,6 +98,7 @@ private:
   std::deque<Command> commands_;
   Model model_;
   Eigen::Vector3d applied_ = Eigen::Vector3d::Zero();
+  double yaw_rate_radps_ = 0.0;
   double stamp_s_ = 0.0;
   bool started_ = false;
 };
