@@ -442,7 +442,8 @@ TEST(SurfaceControllerParameters, ErrorsNameTheParameterAndUnknownKeysAreFound)
                                                    {"anticipation/tunnel_junction_radius_m", -1.0},
                                                    {"feedback/max_tilt_deg", 90.0},
                                                    {"input/max_speed_mps", 100.0},
-                                                   {"mission/hold_capture_speed_mps", 50.0}})
+                                                   {"mission/hold_capture_speed_mps", 50.0},
+                                                   {"prediction/command_latency_s", 2.0}})
   {
     const std::string error = errorFor(bad.first, bad.second);
     EXPECT_NE(error.find("/controller_parameters_scratch/" + bad.first), std::string::npos)
