@@ -11,6 +11,7 @@ surface_teleop_core_library(control SOURCES
   src/control/command_guard.cpp
   src/control/failsafe_monitor.cpp
   src/control/disturbance_observer.cpp
+  src/control/state_predictor.cpp
   src/control/surface_controller.cpp)
 
 surface_teleop_unit_test(control_surfaces_test SOURCES test/unit/control_surfaces_test.cpp
@@ -19,6 +20,9 @@ surface_teleop_unit_test(control_velocity_filter_test
                          SOURCES test/unit/control_velocity_filter_test.cpp
                          LIBS surface_teleop_control)
 surface_teleop_unit_test(control_feedback_test SOURCES test/unit/control_feedback_test.cpp
+                         LIBS surface_teleop_control)
+surface_teleop_unit_test(control_state_predictor_test
+                         SOURCES test/unit/control_state_predictor_test.cpp
                          LIBS surface_teleop_control)
 surface_teleop_unit_test(control_mission_test SOURCES test/unit/control_mission_test.cpp
                          LIBS surface_teleop_control)

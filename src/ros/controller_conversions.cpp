@@ -86,6 +86,8 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("filter/activation_distance_m", &c.filter.activation_distance_m);
   p.read("filter/repulsion_gain", &c.filter.repulsion_gain);
   p.read("filter/braking_time_s", &c.filter.braking_time_s);
+  p.read("filter/keep_inward_operator_velocity", &c.filter.keep_inward_operator_velocity);
+  p.read("filter/brake_on_measured_speed", &c.filter.brake_on_measured_speed);
   c.filter.max_speed_mps = c.input.max_speed_mps;  // one v_max for eqs. (9) and (14)
   p.read("feedback/kp_horizontal", &c.feedback.kp_horizontal);
   p.read("feedback/kd_horizontal", &c.feedback.kd_horizontal);
@@ -134,6 +136,13 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("disturbance/bandwidth_radps", &c.disturbance.bandwidth_radps);
   p.read("disturbance/max_estimate_mps2", &c.disturbance.max_estimate_mps2);
   p.read("disturbance/actuator_time_constant_s", &c.disturbance.actuator_time_constant_s);
+  p.read("prediction/enabled", &c.prediction.enabled);
+  p.read("prediction/localization_latency_s", &c.prediction.localization_latency_s);
+  p.read("prediction/command_latency_s", &c.prediction.command_latency_s);
+  p.read("prediction/lookahead_s", &c.prediction.lookahead_s);
+  p.read("prediction/attitude_time_constant_s", &c.prediction.attitude_time_constant_s);
+  p.read("prediction/attitude_damping_ratio", &c.prediction.attitude_damping_ratio);
+  p.read("prediction/vertical_time_constant_s", &c.prediction.vertical_time_constant_s);
   p.read("anticipation/tunnel_junction_radius_m", &c.anticipation.tunnel_junction_radius_m);
   p.read("anticipation/lookahead_s", &c.anticipation.anticipation_s);
   p.read("anticipation/tunnel_switch_hysteresis_m", &c.anticipation.tunnel_switch_hysteresis_m);

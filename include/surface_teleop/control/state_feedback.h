@@ -14,14 +14,19 @@ namespace control
 {
 struct StateFeedbackConfig
 {
-  double kp_horizontal = 2.0;                 // K_p, horizontal axes (1/s^2)
-  double kd_horizontal = 2.8;                 // K_d, horizontal axes (1/s)
+  // Horizontal gains tuned on the robustness bench with the state prediction on (doc/benchmarks.md,
+  // "Robustness"): K_p 3, K_d 4 hold a 2 m/s gust within about 12 cm and stay stable on 50
+  // drawn vehicles; K_p 4, K_d 4.5 limit-cycle on the slowest ones. The paper flew 2 and 2.8.
+  double kp_horizontal = 3.0;                 // K_p, horizontal axes (1/s^2)
+  double kd_horizontal = 4.0;                 // K_d, horizontal axes (1/s)
   double kp_vertical = 2.0;                   // K_p, vertical axis (1/s^2)
   double kd_vertical = 2.5;                   // K_d, vertical axis (1/s)
   double max_tilt_rad = 35.0 * M_PI / 180.0;  // DJI M100 limit
-  double hover_thrust_percent = 40.0;         // thrust that balances gravity (DJI THRUST mode)
+  // Thrust command that balances gravity (DJI THRUST mode), identified on the vehicle: 64.6 % on
+  // the simulated 3.4 kg M100 (doc/m100_sim.md, "Vehicle model").
+  double hover_thrust_percent = 64.6;
   double min_thrust_percent = 10.0;
-  double max_thrust_percent = 80.0;
+  double max_thrust_percent = 100.0;  // the motors' own limit: 1.55 g at the 64.6 % hover
   double gravity_mps2 = 9.80665;
   // Adds the surface's centripetal acceleration to eq. (16) during tele-operation, so that
   // going round a cylinder does not need a radial error of v^2 / (r K_p) to turn (an extension

@@ -18,6 +18,7 @@
 #include "surface_teleop/control/failsafe_monitor.h"
 #include "surface_teleop/control/input_shaping.h"
 #include "surface_teleop/control/state_feedback.h"
+#include "surface_teleop/control/state_predictor.h"
 #include "surface_teleop/control/surface.h"
 #include "surface_teleop/control/velocity_filter.h"
 #include "surface_teleop/control/yaw_controller.h"
@@ -98,6 +99,9 @@ struct ControllerConfig
   FailsafeConfig failsafe;
   // No odometry for this long: the odometry is lost (no setpoint, the failsafe's timer runs).
   double odometry_timeout_s = 0.2;
+  // Latency compensation (an extension): eq. (16) acts on the state predicted over the
+  // localization and command latencies, not on the late measured one.
+  StatePredictorConfig prediction;
   // Tunnel junction anticipation (an extension); the paper's sharp switch with radius 0 and
   // no hysteresis.
   SurfaceOptions anticipation{0.2, 0.2, 0.05};
@@ -245,6 +249,7 @@ private:
   FailsafeMonitor failsafe_;
   YawController yaw_;
   DisturbanceObserver disturbance_;
+  StatePredictor predictor_;
   Eigen::Vector3d commanded_acceleration_ = Eigen::Vector3d::Zero();
   TransitionCallback on_transition_;
 
