@@ -57,7 +57,8 @@ disturbance:                 # disturbance observer (extension: wind, drag, imba
 
 prediction:                  # latency compensation (extension): eq. (16) on the predicted state
   enabled: true
-  localization_latency_s: 0.05   # pose stamp to the controller's step
+  localization_latency_s: 0.05   # pose stamp to the controller's step (until measured)
+  measure_localization_latency: true  # median of the poses' arrival - stamp instead
   command_latency_s: 0.06        # setpoint to the autopilot acting on it (DJI: 20-100 ms)
   lookahead_s: 0.0               # further ahead with the last command held
   attitude_time_constant_s: 0.24 # second-order roll/pitch response: mean delay ...

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 namespace surface_teleop
 {
@@ -13,6 +14,11 @@ namespace
 // Integration step of the model: well below the fastest modelled response (w_n up to 2 zeta /
 // 0.05 s) and cheap (a 0.3 s horizon is 120 steps).
 constexpr double kModelStepS = 0.0025;
+// Poses whose latency the median runs over: 0.5-1 s of odometry, so one late message (a
+// scheduler hiccup) does not move the horizon.
+constexpr std::size_t kLatencyWindow = 50;
+// The measured latency is clamped to the range localization_latency_s is validated in.
+constexpr double kMaxLatencyS = 0.5;
 }  // namespace
 
 std::string validate(const StatePredictorConfig& c)
@@ -23,7 +29,7 @@ std::string validate(const StatePredictorConfig& c)
     if (out.tellp() == 0 && !(v >= lo && v <= hi))
       out << name << " must be in [" << lo << ", " << hi << "] (got " << v << ")";
   };
-  in("localization_latency_s", c.localization_latency_s, 0.0, 0.5);
+  in("localization_latency_s", c.localization_latency_s, 0.0, kMaxLatencyS);
   in("command_latency_s", c.command_latency_s, 0.0, 0.5);
   in("lookahead_s", c.lookahead_s, 0.0, 0.5);
   in("attitude_time_constant_s", c.attitude_time_constant_s, 0.02, 1.0);
@@ -32,7 +38,23 @@ std::string validate(const StatePredictorConfig& c)
   return out.str();
 }
 
-StatePredictor::StatePredictor(const StatePredictorConfig& config) : config_(config) {}
+StatePredictor::StatePredictor(const StatePredictorConfig& config)
+  : config_(config), localization_latency_s_(config.localization_latency_s)
+{
+}
+
+void StatePredictor::observeLatency(double latency_s)
+{
+  if (!config_.measure_localization_latency || !std::isfinite(latency_s) || latency_s < 0.0)
+    return;
+  latency_samples_.push_back(std::min(latency_s, kMaxLatencyS));
+  if (latency_samples_.size() > kLatencyWindow)
+    latency_samples_.pop_front();
+  std::vector<double> sorted(latency_samples_.begin(), latency_samples_.end());
+  const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+  std::nth_element(sorted.begin(), middle, sorted.end());
+  localization_latency_s_ = *middle;
+}
 
 void StatePredictor::reset()
 {
@@ -45,9 +67,8 @@ void StatePredictor::reset()
 
 double StatePredictor::horizon() const
 {
-  return config_.enabled
-             ? config_.localization_latency_s + config_.command_latency_s + config_.lookahead_s
-             : 0.0;
+  return config_.enabled ? localization_latency_s_ + config_.command_latency_s + config_.lookahead_s
+                         : 0.0;
 }
 
 Eigen::Vector3d StatePredictor::inputAt(double t_s) const
@@ -109,7 +130,7 @@ double StatePredictor::predictYaw(double yaw_rad) const
 void StatePredictor::commanded(const Eigen::Vector3d& acceleration, double yaw_rate_radps)
 {
   yaw_rate_radps_ = yaw_rate_radps;
-  const double effective = stamp_s_ + config_.localization_latency_s + config_.command_latency_s;
+  const double effective = stamp_s_ + localization_latency_s_ + config_.command_latency_s;
   // A repeated stamp replaces its own command rather than queueing a second one.
   while (!commands_.empty() && commands_.back().effective_s >= effective - 1e-9)
     commands_.pop_back();

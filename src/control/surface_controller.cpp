@@ -106,8 +106,7 @@ std::string validate(const ControllerConfig& c)
         prefixed("feedback", validate(c.feedback)), prefixed("yaw", validate(c.yaw)),
         prefixed("guard", validate(c.guard)), prefixed("mission", validate(c.mission)),
         prefixed("disturbance", validate(c.disturbance)),
-        prefixed("failsafe", validate(c.failsafe)),
-        prefixed("prediction", validate(c.prediction))})
+        prefixed("failsafe", validate(c.failsafe)), prefixed("prediction", validate(c.prediction))})
   {
     if (!reason.empty())
       return reason;
@@ -548,6 +547,8 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
   // The disturbance is estimated on the measurement, against the acceleration the vehicle was
   // given at its stamp; eq. (16) then acts on `fed`, the state predicted to when the setpoint
   // sent now takes effect (the measured one with prediction/enabled false).
+  if (state.received_s > 0.0)
+    predictor_.observeLatency(state.received_s - state.stamp_s);
   predictor_.advance(state.stamp_s);
   if (config_.prediction.enabled)
     disturbance_.updateWithApplied(state.velocity, predictor_.appliedAcceleration(), dt);

@@ -138,6 +138,7 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("disturbance/actuator_time_constant_s", &c.disturbance.actuator_time_constant_s);
   p.read("prediction/enabled", &c.prediction.enabled);
   p.read("prediction/localization_latency_s", &c.prediction.localization_latency_s);
+  p.read("prediction/measure_localization_latency", &c.prediction.measure_localization_latency);
   p.read("prediction/command_latency_s", &c.prediction.command_latency_s);
   p.read("prediction/lookahead_s", &c.prediction.lookahead_s);
   p.read("prediction/attitude_time_constant_s", &c.prediction.attitude_time_constant_s);

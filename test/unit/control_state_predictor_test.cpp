@@ -40,6 +40,30 @@ TEST(StatePredictor, ValidatesItsParameters)
   EXPECT_NE(validate(c).find("attitude_damping_ratio"), std::string::npos);
 }
 
+TEST(StatePredictor, MeasuresTheLocalizationLatencyAsAMedianOfThePoses)
+{
+  StatePredictorConfig c;  // 50 ms until measured
+  StatePredictor p(c);
+  EXPECT_NEAR(p.localizationLatency(), 0.05, 1e-12);
+  // The estimator's poses are 5 ms old; one hiccup of 0.3 s and bad clocks do not move it.
+  for (int i = 0; i < 20; ++i)
+    p.observeLatency(0.005);
+  p.observeLatency(0.3);
+  p.observeLatency(-1.0);
+  p.observeLatency(std::nan(""));
+  EXPECT_NEAR(p.localizationLatency(), 0.005, 1e-12);
+  EXPECT_NEAR(p.horizon(), 0.005 + c.command_latency_s + c.lookahead_s, 1e-12);
+  // A slower localization takes over within the window, clamped to the valid range.
+  for (int i = 0; i < 50; ++i)
+    p.observeLatency(2.0);
+  EXPECT_NEAR(p.localizationLatency(), 0.5, 1e-12);
+
+  c.measure_localization_latency = false;
+  StatePredictor fixed(c);
+  fixed.observeLatency(0.005);
+  EXPECT_NEAR(fixed.localizationLatency(), 0.05, 1e-12);
+}
+
 TEST(StatePredictor, TheModelActsAfterBothLatenciesWithASecondOrderResponse)
 {
   StatePredictorConfig c;  // 50 + 60 ms, tau 0.24 s, zeta 0.7

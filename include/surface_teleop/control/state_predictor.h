@@ -25,8 +25,13 @@ struct StatePredictorConfig
 {
   bool enabled = true;
   // From the pose's stamp to the controller's step (the ground-truth stand-in's 50 ms; the
-  // state estimator's own latency on the VO).
+  // state estimator's own few ms on the VO). With measure_localization_latency, only until the
+  // first pose's latency is known.
   double localization_latency_s = 0.05;
+  // Take the localization latency as the median of the last poses' (arrival - stamp), the
+  // observeLatency() samples: one controller serves localizations of different latencies (the
+  // estimator's output is a few ms old, a motion-capture stand-in 50 ms).
+  bool measure_localization_latency = true;
   // From a setpoint sent to the autopilot acting on it (the DJI link and the flight controller:
   // 20-100 ms; the middle of that range).
   double command_latency_s = 0.06;
@@ -76,7 +81,17 @@ public:
   // advance() stamp.
   void commanded(const Eigen::Vector3d& acceleration, double yaw_rate_radps);
 
-  // localization_latency_s + command_latency_s + lookahead_s (0 when disabled).
+  // One pose's latency (its arrival minus its stamp, s); used with measure_localization_latency.
+  // Non-finite or negative samples (clocks of different hosts) are ignored.
+  void observeLatency(double latency_s);
+
+  // The localization latency in use (s): measured or localization_latency_s.
+  double localizationLatency() const
+  {
+    return localization_latency_s_;
+  }
+
+  // localizationLatency() + command_latency_s + lookahead_s (0 when disabled).
   double horizon() const;
 
 private:
@@ -95,6 +110,8 @@ private:
   void step(const Eigen::Vector3d& input, double dt_s, Model* model) const;
 
   StatePredictorConfig config_;
+  double localization_latency_s_;
+  std::deque<double> latency_samples_;
   std::deque<Command> commands_;
   Model model_;
   Eigen::Vector3d applied_ = Eigen::Vector3d::Zero();
