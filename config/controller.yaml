@@ -67,7 +67,7 @@ prediction:                  # latency compensation (extension): eq. (16) on the
 
 anticipation:                # tunnel plane transitions (extension; 0 m: the paper's switch)
   tunnel_junction_radius_m: 0.2
-  lookahead_s: 0.2
+  lookahead_s: 0.1               # s (0.2 before the latency compensation: doc/surface_controller.md)
   tunnel_switch_hysteresis_m: 0.05  # keep the sub-plane until another is this much nearer
 
 mission:

@@ -104,7 +104,7 @@ struct ControllerConfig
   StatePredictorConfig prediction;
   // Tunnel junction anticipation (an extension); the paper's sharp switch with radius 0 and
   // no hysteresis.
-  SurfaceOptions anticipation{0.2, 0.2, 0.05};
+  SurfaceOptions anticipation{0.2, 0.1, 0.05};
 };
 
 // Checks every part; returns "" when valid, else "<part>.<field>: reason".
