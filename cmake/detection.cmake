@@ -4,10 +4,15 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common filters features kdtree search 
              segmentation)
 
 surface_teleop_core_library(detection SOURCES src/detection/structure_detector.cpp
+                                            src/detection/structure_tracker.cpp
                             LIBS ${PCL_LIBRARIES} INCLUDES ${PCL_INCLUDE_DIRS})
 
 surface_teleop_unit_test(detection_structure_detector_test
                          SOURCES test/unit/detection_structure_detector_test.cpp
+                         LIBS surface_teleop_detection)
+
+surface_teleop_unit_test(detection_structure_tracker_test
+                         SOURCES test/unit/detection_structure_tracker_test.cpp
                          LIBS surface_teleop_detection)
 
 # On pairs rendered by the simulator's camera and matched by the stereo_depth node's matcher.

@@ -15,3 +15,18 @@ detector:
   max_bearing_deg: 45.0
   depth_noise_at_1m_m: 0.0018  # measured on the simulated camera: 7 cm RMS at 6.4 m
   min_inlier_share: 0.7
+# In flight, after Accept: the accepted structure tracked in every cloud, its position fixes
+# for state_estimator (doc/cylinder_detector.md, "Tracking").
+track_accepted_structure: true
+base_frame: base_link
+position_fix_topic: /structure/position_fix
+tracker:
+  gate_m: 0.3                  # points farther from the structure are something else
+  max_range_m: 8.0
+  max_points: 4000
+  min_points: 150
+  point_sigma_m: 0.03
+  independent_points: 50       # correlated stereo errors: at most this many points count
+  min_std_m: 0.01
+  max_correction_m: 0.25
+  max_rms_m: 0.06

@@ -17,6 +17,7 @@ height_topic: /dji_sdk/height_above_takeoff
 flight_status_topic: /dji_sdk/flight_status
 attitude_topic: /dji_sdk/attitude
 odometry_topic: /state/odometry
+position_fix_topic: /structure/position_fix
 
 # IMU noise model (as config/m100_sim.yaml's imu block) and gravity.
 gravity_mps2: 9.81
@@ -27,6 +28,8 @@ accel_random_walk_mps3_sqrt_hz: 0.006
 # Barometer bias: first-order Gauss-Markov (the simulator's drift: 0.15 m, 60 s).
 baro_bias_sigma_m: 0.15
 baro_bias_correlation_time_s: 60.0
+# The VO's position drift as a random walk of its frame (0: the VO pose is absolute).
+vo_drift_random_walk_m_sqrt_s: 0.01
 
 # Initial uncertainty at the take-off pose (biases: the IMU's turn-on sigmas).
 initial_position_std_m: 0.02
@@ -72,3 +75,10 @@ zero_velocity_gate_probability: 0.999
 use_attitude: false
 attitude_tilt_std_rad: 0.05
 attitude_gate_probability: 0.999
+
+# Position fixes against the accepted structure (cylinder_detector's tracking).
+use_position_fix: true
+position_fix_max_std_m: 0.3
+position_fix_std_floor_m: 0.01
+position_fix_gate_probability: 0.999
+position_fix_timeout_s: 2.0  # the VO's drift grows only this long after an accepted fix

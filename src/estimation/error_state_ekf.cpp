@@ -84,8 +84,8 @@ Vector3d quaternionLog(const Eigen::Quaterniond& q_in)
 }
 
 void ErrorStateEkf::propagate(const Vector3d& angular_velocity_rad_s,
-                              const Vector3d& specific_force_mps2, double dt_s,
-                              FilterState* state) const
+                              const Vector3d& specific_force_mps2, double dt_s, FilterState* state,
+                              bool grow_vo_drift) const
 {
   if (!(dt_s > 0.0))
     return;
@@ -127,12 +127,16 @@ void ErrorStateEkf::propagate(const Vector3d& angular_velocity_rad_s,
       config_.gyro_random_walk_rad_s2_sqrt_hz * config_.gyro_random_walk_rad_s2_sqrt_hz * dt_s;
   const double baro_var =
       config_.baro_bias_sigma_m * config_.baro_bias_sigma_m * (1.0 - baro_decay * baro_decay);
+  const double drift_var = grow_vo_drift ? config_.vo_drift_random_walk_m_sqrt_s *
+                                               config_.vo_drift_random_walk_m_sqrt_s * dt_s
+                                         : 0.0;
   for (int i = 0; i < 3; ++i)
   {
     s.covariance(I::kVelocity + i, I::kVelocity + i) += accel_var;
     s.covariance(I::kAttitude + i, I::kAttitude + i) += gyro_var;
     s.covariance(I::kAccelBias + i, I::kAccelBias + i) += accel_bias_var;
     s.covariance(I::kGyroBias + i, I::kGyroBias + i) += gyro_bias_var;
+    s.covariance(I::kVoDrift + i, I::kVoDrift + i) += drift_var;
   }
   s.covariance(I::kBaroBias, I::kBaroBias) += baro_var;
 }
@@ -168,6 +172,7 @@ UpdateOutcome ErrorStateEkf::update(const LinearizedMeasurement<N>& m, double ga
   s.accel_bias_mps2 += dx.segment<3>(I::kAccelBias);
   s.gyro_bias_rad_s += dx.segment<3>(I::kGyroBias);
   s.baro_bias_m += dx(I::kBaroBias);
+  s.vo_drift_m += dx.segment<3>(I::kVoDrift);
   const Matrix3d G = Matrix3d::Identity() - skew(0.5 * dtheta);
   P.middleRows<3>(I::kAttitude) = G * P.middleRows<3>(I::kAttitude);
   P.middleCols<3>(I::kAttitude) = P.middleCols<3>(I::kAttitude) * G.transpose();
@@ -193,7 +198,8 @@ std::string validate(const ErrorStateEkf::Config& c)
       .nonNegative("accel_noise_density_mps2_sqrt_hz", c.accel_noise_density_mps2_sqrt_hz)
       .nonNegative("accel_random_walk_mps3_sqrt_hz", c.accel_random_walk_mps3_sqrt_hz)
       .nonNegative("baro_bias_sigma_m", c.baro_bias_sigma_m)
-      .positive("baro_bias_correlation_time_s", c.baro_bias_correlation_time_s);
+      .positive("baro_bias_correlation_time_s", c.baro_bias_correlation_time_s)
+      .nonNegative("vo_drift_random_walk_m_sqrt_s", c.vo_drift_random_walk_m_sqrt_s);
   return check.error();
 }
 
@@ -202,13 +208,48 @@ LinearizedMeasurement<6> poseMeasurement(const FilterState& state, const Vector3
                                          const Matrix6d& covariance_xyz_rxyz)
 {
   LinearizedMeasurement<6> m;
-  m.residual.head<3>() = position_m - state.position_m;
+  m.residual.head<3>() = position_m - (state.position_m + state.vo_drift_m);
   m.residual.tail<3>() = quaternionLog(state.orientation.conjugate() * orientation);
   m.jacobian.setZero();
   m.jacobian.block<3, 3>(0, I::kPosition).setIdentity();
+  m.jacobian.block<3, 3>(0, I::kVoDrift).setIdentity();
   m.jacobian.block<3, 3>(3, I::kAttitude).setIdentity();
   m.noise_covariance = localPoseCovariance(orientation, covariance_xyz_rxyz);
   return m;
+}
+
+template <int N>
+LinearizedMeasurement<N> positionFixMeasurement(const FilterState& state,
+                                                const Eigen::Matrix<double, 3, N>& directions,
+                                                const Eigen::Matrix<double, N, 1>& observed_m,
+                                                const Eigen::Matrix<double, N, 1>& std_m)
+{
+  LinearizedMeasurement<N> m;
+  m.residual = observed_m - directions.transpose() * state.position_m;
+  m.jacobian.setZero();
+  m.jacobian.template middleCols<3>(I::kPosition) = directions.transpose();
+  m.noise_covariance = std_m.cwiseAbs2().asDiagonal();
+  return m;
+}
+
+template LinearizedMeasurement<1> positionFixMeasurement<1>(const FilterState&,
+                                                            const Eigen::Matrix<double, 3, 1>&,
+                                                            const Eigen::Matrix<double, 1, 1>&,
+                                                            const Eigen::Matrix<double, 1, 1>&);
+template LinearizedMeasurement<2> positionFixMeasurement<2>(const FilterState&,
+                                                            const Eigen::Matrix<double, 3, 2>&,
+                                                            const Eigen::Matrix<double, 2, 1>&,
+                                                            const Eigen::Matrix<double, 2, 1>&);
+template LinearizedMeasurement<3> positionFixMeasurement<3>(const FilterState&,
+                                                            const Eigen::Matrix<double, 3, 3>&,
+                                                            const Eigen::Matrix<double, 3, 1>&,
+                                                            const Eigen::Matrix<double, 3, 1>&);
+
+void resetVoDrift(FilterState* state)
+{
+  state->vo_drift_m.setZero();
+  state->covariance.middleRows<3>(I::kVoDrift).setZero();
+  state->covariance.middleCols<3>(I::kVoDrift).setZero();
 }
 
 LinearizedMeasurement<1> laserRangeMeasurement(const FilterState& state, double range_m,
@@ -270,6 +311,7 @@ void resetPose(const Vector3d& position_m, const Eigen::Quaterniond& orientation
                const Matrix6d& covariance_xyz_rxyz, FilterState* state)
 {
   FilterState& s = *state;
+  resetVoDrift(&s);
   s.position_m = position_m;
   s.orientation = orientation.normalized();
   const Matrix6d local = localPoseCovariance(orientation, covariance_xyz_rxyz);

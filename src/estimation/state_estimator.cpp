@@ -4,6 +4,8 @@
 
 #include "../sim/config_check.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +17,8 @@ namespace estimation
 namespace
 {
 namespace I = ErrorIndex;
+// The drift variance the first fix after a gap catches up on: at most this long of its walk.
+constexpr double kMaxDriftCatchUpS = 300.0;
 // Measurements waiting for the IMU; more means the IMU has stopped: the oldest are dropped.
 constexpr std::size_t kMaxPending = 64;
 constexpr double kNever = -1e300;
@@ -55,6 +59,8 @@ StateEstimator::StateEstimator(const Config& config) : config_(config), ekf_(con
   baro_gate_ = chiSquareQuantile(config.baro_gate_probability, 1);
   zero_velocity_gate_ = chiSquareQuantile(config.zero_velocity_gate_probability, 3);
   attitude_gate_ = chiSquareQuantile(config.attitude_gate_probability, 2);
+  for (int k = 1; k <= 3; ++k)
+    position_fix_gates_[k - 1] = chiSquareQuantile(config.position_fix_gate_probability, k);
 }
 
 void StateEstimator::initialize(const Eigen::Vector3d& position_m, double yaw_rad)
@@ -68,7 +74,8 @@ void StateEstimator::initialize(const Eigen::Vector3d& position_m, double yaw_ra
       Eigen::Vector3d::Constant(c.initial_velocity_std_mps), c.initial_tilt_std_rad,
       c.initial_tilt_std_rad, c.initial_yaw_std_rad,
       Eigen::Vector3d::Constant(c.initial_accel_bias_std_mps2),
-      Eigen::Vector3d::Constant(c.initial_gyro_bias_std_rad_s), c.ekf.baro_bias_sigma_m;
+      Eigen::Vector3d::Constant(c.initial_gyro_bias_std_rad_s), c.ekf.baro_bias_sigma_m,
+      Eigen::Vector3d::Zero();  // the VO starts at the same take-off pose
   s.covariance = sigma.cwiseAbs2().asDiagonal();
   initial_state_ = s;
   initial_yaw_rad_ = yaw_rad;
@@ -79,6 +86,7 @@ void StateEstimator::initialize(const Eigen::Vector3d& position_m, double yaw_ra
   leveling_count_ = 0;
   last_zero_velocity_t_s_ = kNever;
   last_vo_accepted_t_s_ = kNever;
+  last_fix_accepted_t_s_ = kNever;
   vo_reported_lost_ = false;
   consecutive_vo_rejections_ = 0;
   vo_reanchor_pending_ = false;
@@ -188,6 +196,39 @@ UpdateStatus StateEstimator::addAttitude(double t_s, const Eigen::Quaterniond& o
   return insert(event);
 }
 
+UpdateStatus StateEstimator::addPositionFix(const PositionFix& fix)
+{
+  if (!config_.use_position_fix || !fix.position_m.allFinite() || !fix.covariance.allFinite())
+    return UpdateStatus::kIgnored;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(
+      0.5 * (fix.covariance + fix.covariance.transpose()));
+  if (eigen.info() != Eigen::Success)
+    return UpdateStatus::kIgnored;
+  Event event;
+  event.kind = Kind::kPositionFix;
+  event.t_s = fix.t_s;
+  const double max_variance = config_.position_fix_max_std_m * config_.position_fix_max_std_m;
+  for (int i = 0; i < 3; ++i)
+  {
+    const double variance = eigen.eigenvalues()(i);
+    if (!(variance > 0.0) || variance > max_variance)
+      continue;
+    const int k = event.fix_directions++;
+    event.fix_basis.col(k) = eigen.eigenvectors().col(i);
+    event.fix_observed_m(k) = eigen.eigenvectors().col(i).dot(fix.position_m);
+    event.fix_std_m(k) = std::max(std::sqrt(variance), config_.position_fix_std_floor_m);
+  }
+  if (event.fix_directions == 0)
+    return UpdateStatus::kIgnored;
+  const double gap_s = fix.t_s - std::max(last_fix_accepted_t_s_, start_t_s_);
+  if (gap_s > config_.position_fix_timeout_s)
+  {
+    const double walk = config_.ekf.vo_drift_random_walk_m_sqrt_s;
+    event.drift_catch_up_m2 = walk * walk * std::min(gap_s, kMaxDriftCatchUpS);
+  }
+  return insert(event);
+}
+
 void StateEstimator::setOnGround(bool on_ground)
 {
   on_ground_ = on_ground;
@@ -263,6 +304,8 @@ UpdateStatus StateEstimator::fuseNew(Event* event, FilterState* state)
   {
     ++counters.accepted;
     event->accepted = true;
+    if (event->kind == Kind::kPositionFix)
+      last_fix_accepted_t_s_ = std::max(last_fix_accepted_t_s_, event->t_s);
     if (vo)
     {
       last_vo_accepted_t_s_ = std::max(last_vo_accepted_t_s_, event->t_s);
@@ -287,6 +330,11 @@ UpdateStatus StateEstimator::fuseNew(Event* event, FilterState* state)
     vo_reanchor_pending_ = true;
     consecutive_vo_rejections_ = 0;
     ++counters_.vo_reanchor_requests;
+    // The VO re-anchors on p (the node publishes the request with /state/odometry): from here
+    // on it reports p without the drift the filter had estimated.
+    event->kind = Kind::kVoDriftReset;
+    applyMeasurement(*event, false, state);
+    event->accepted = true;
     return UpdateStatus::kReanchorRequested;
   }
   vo_reanchor_pending_ = false;
@@ -332,6 +380,33 @@ UpdateOutcome StateEstimator::applyMeasurement(const Event& event, bool gated,
     case Kind::kAttitude:
       return ekf_.update(tiltMeasurement(*state, event.attitude, c.attitude_tilt_std_rad),
                          gate(attitude_gate_), state);
+    case Kind::kPositionFix:
+    {
+      if (event.drift_catch_up_m2 > 0.0)
+        state->covariance.block<3, 3>(I::kVoDrift, I::kVoDrift) +=
+            event.drift_catch_up_m2 * Eigen::Matrix3d::Identity();
+      const double threshold = gate(position_fix_gates_[event.fix_directions - 1]);
+      switch (event.fix_directions)
+      {
+        case 1:
+          return ekf_.update(
+              positionFixMeasurement<1>(*state, event.fix_basis.leftCols<1>(),
+                                        event.fix_observed_m.head<1>(), event.fix_std_m.head<1>()),
+              threshold, state);
+        case 2:
+          return ekf_.update(
+              positionFixMeasurement<2>(*state, event.fix_basis.leftCols<2>(),
+                                        event.fix_observed_m.head<2>(), event.fix_std_m.head<2>()),
+              threshold, state);
+        default:
+          return ekf_.update(positionFixMeasurement<3>(*state, event.fix_basis,
+                                                       event.fix_observed_m, event.fix_std_m),
+                             threshold, state);
+      }
+    }
+    case Kind::kVoDriftReset:
+      resetVoDrift(state);
+      return UpdateOutcome{true, 0.0};
     case Kind::kImu:
       break;
   }
@@ -359,7 +434,10 @@ void StateEstimator::propagateTo(std::size_t previous_index, double t_s, FilterS
   }
   // Mid-interval sample (trapezoidal in the rates): the IMU samples are instantaneous values.
   const ImuSample mid = next ? interpolate(first, *next, 0.5 * (t0_s + t_s)) : first;
-  ekf_.propagate(mid.angular_velocity_rad_s, mid.specific_force_mps2, t_s - t0_s, state);
+  // A fix stamped later than t_s (a replay) also counts: the drift was observed around then.
+  const bool grow_drift = t_s - last_fix_accepted_t_s_ <= config_.position_fix_timeout_s;
+  ekf_.propagate(mid.angular_velocity_rad_s, mid.specific_force_mps2, t_s - t0_s, state,
+                 grow_drift);
 }
 
 void StateEstimator::processPending()
@@ -393,6 +471,8 @@ MeasurementCounters& StateEstimator::countersOf(Kind kind)
       return counters_.zero_velocity;
     case Kind::kAttitude:
       return counters_.attitude;
+    case Kind::kPositionFix:
+      return counters_.position_fix;
     default:
       return counters_.vo;
   }
@@ -521,12 +601,16 @@ std::string validate(const StateEstimator::Config& c)
       .finite("takeoff_z_m", c.takeoff_z_m)
       .positive("zero_velocity_std_mps", c.zero_velocity_std_mps)
       .positive("zero_velocity_period_s", c.zero_velocity_period_s)
-      .positive("attitude_tilt_std_rad", c.attitude_tilt_std_rad);
+      .positive("attitude_tilt_std_rad", c.attitude_tilt_std_rad)
+      .positive("position_fix_max_std_m", c.position_fix_max_std_m)
+      .positive("position_fix_std_floor_m", c.position_fix_std_floor_m)
+      .positive("position_fix_timeout_s", c.position_fix_timeout_s);
   probability("vo_gate_probability", c.vo_gate_probability);
   probability("laser_gate_probability", c.laser_gate_probability);
   probability("baro_gate_probability", c.baro_gate_probability);
   probability("zero_velocity_gate_probability", c.zero_velocity_gate_probability);
   probability("attitude_gate_probability", c.attitude_gate_probability);
+  probability("position_fix_gate_probability", c.position_fix_gate_probability);
   return check.error();
 }
 

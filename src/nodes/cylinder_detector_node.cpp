@@ -3,6 +3,8 @@
 // proposes it on ~candidate with its fit quality and markers. Nothing changes the controller's
 // surface until the operator accepts: ~accept sends the virtual surface (the structure plus the
 // stand-off) to the controller's set_surface, ~reject drops the candidate and detects again.
+// After Accept, in flight, every cloud is aligned on the accepted structure and the position
+// that gives base_link is published as a fix for the state estimator (structure_tracker.h).
 // doc/cylinder_detector.md.
 #include "surface_teleop/AcceptCandidate.h"
 #include "surface_teleop/ControllerStatus.h"
@@ -12,6 +14,7 @@
 #include "surface_teleop/ros/param_reader.h"
 #include "surface_teleop/ros/teleop_command_link.h"
 
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
@@ -41,6 +44,9 @@ public:
         nh.subscribe(params_.controller_status_topic, 1, &CylinderDetectorNode::onStatus, this);
     accept_srv_ = pnh.advertiseService("accept", &CylinderDetectorNode::onAccept, this);
     reject_srv_ = pnh.advertiseService("reject", &CylinderDetectorNode::onReject, this);
+    if (params_.track_accepted_structure)
+      fix_pub_ =
+          nh.advertise<geometry_msgs::PoseWithCovarianceStamped>(params_.position_fix_topic, 10);
     controller_ = std::make_unique<ros_glue::MissionActionClient>(pnh, params_.controller_node);
     candidate_.header.frame_id = params_.map_frame;
     publish("waiting for " + std::to_string(params_.frames_to_accumulate) + " clouds on " +
@@ -66,6 +72,11 @@ private:
 
   void onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg)
   {
+    if (accepted_ && tracker_)
+    {
+      track(*msg);
+      return;
+    }
     if (accepted_ || (!on_ground_ && !params_.detect_in_flight))
       return;
     geometry_msgs::TransformStamped T_M_C_msg;
@@ -116,6 +127,65 @@ private:
     ROS_INFO_THROTTLE(10.0, "cylinder_detector: candidate %u: %s", id, candidate_.status.c_str());
   }
 
+  // The accepted structure in this cloud: the fix of base_link's position at its stamp.
+  void track(const sensor_msgs::PointCloud2& msg)
+  {
+    if (!hasXyz(msg))
+      return;
+    geometry_msgs::TransformStamped T_M_C_msg, T_M_B_msg;
+    try
+    {
+      T_M_C_msg = tf_buffer_.lookupTransform(params_.map_frame, msg.header.frame_id,
+                                             msg.header.stamp, ros::Duration(params_.tf_timeout_s));
+      T_M_B_msg = tf_buffer_.lookupTransform(params_.map_frame, params_.base_frame,
+                                             msg.header.stamp, ros::Duration(params_.tf_timeout_s));
+    }
+    catch (const tf2::TransformException& e)
+    {
+      ROS_WARN_THROTTLE(5.0, "cylinder_detector: no fix from this cloud, no transform: %s",
+                        e.what());
+      return;
+    }
+    const Eigen::Isometry3d T_M_C = tf2::transformToEigen(T_M_C_msg);
+    std::vector<Eigen::Vector3d> points_M;
+    points_M.reserve(msg.width * msg.height);
+    sensor_msgs::PointCloud2ConstIterator<float> x(msg, "x"), y(msg, "y"), z(msg, "z");
+    for (; x != x.end(); ++x, ++y, ++z)
+    {
+      if (std::isfinite(*x) && std::isfinite(*y) && std::isfinite(*z))
+        points_M.push_back(T_M_C * Eigen::Vector3d(*x, *y, *z));
+    }
+    const detection::StructureAlignment a = tracker_->align(points_M, T_M_C.translation());
+    ++clouds_tracked_;
+    if (!a.valid)
+    {
+      ROS_INFO_THROTTLE(10.0, "cylinder_detector: no fix from this cloud: %s (%u of %u fused)",
+                        a.reason.c_str(), fixes_published_, clouds_tracked_);
+      return;
+    }
+    geometry_msgs::PoseWithCovarianceStamped fix;
+    fix.header.stamp = msg.header.stamp;
+    fix.header.frame_id = params_.map_frame;
+    const Eigen::Isometry3d T_M_B = tf2::transformToEigen(T_M_B_msg);
+    const Eigen::Vector3d position = T_M_B.translation() + a.correction_m;
+    fix.pose.pose.position.x = position.x();
+    fix.pose.pose.position.y = position.y();
+    fix.pose.pose.position.z = position.z();
+    fix.pose.pose.orientation = T_M_B_msg.transform.rotation;
+    // The orientation is not measured: its variance says so (REP 103 / robot_localization use).
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c)
+        fix.pose.covariance[static_cast<std::size_t>(6 * r + c)] =
+            r < 3 && c < 3 ? a.covariance(r, c) : (r == c ? kUnknownVariance : 0.0);
+    fix_pub_.publish(fix);
+    ++fixes_published_;
+    ROS_INFO_THROTTLE(10.0,
+                      "cylinder_detector: fix from %zu points, correction (%.1f, %.1f) cm along "
+                      "%d direction(s), RMS %.1f cm (%u of %u clouds)",
+                      a.points, 100.0 * a.correction_m.x(), 100.0 * a.correction_m.y(),
+                      a.observed_directions, 100.0 * a.rms_m, fixes_published_, clouds_tracked_);
+  }
+
   static bool hasXyz(const sensor_msgs::PointCloud2& msg)
   {
     int found = 0;
@@ -157,6 +227,13 @@ private:
     {
       accepted_ = true;
       publish("accepted (stand-off " + std::to_string(standoff_m) + " m): " + candidate_.status);
+      if (params_.track_accepted_structure)
+      {
+        tracker_ = std::make_unique<detection::StructureTracker>(
+            ros_glue::toStructureTracker(candidate_, params_.tracker));
+        ROS_INFO("cylinder_detector: tracking the accepted structure: position fixes on %s",
+                 fix_pub_.getTopic().c_str());
+      }
     }
     ROS_INFO("cylinder_detector: accept of candidate %u: %s", candidate_.id, res.message.c_str());
     return true;
@@ -196,6 +273,9 @@ private:
     markers_pub_.publish(ros_glue::toMarkers(candidate_, params_));
   }
 
+  // The variance of what a fix does not measure (its orientation).
+  static constexpr double kUnknownVariance = 1e6;
+
   const ros_glue::CylinderDetectorParams params_;
   const detection::StructureDetector detector_;
   tf2_ros::Buffer tf_buffer_;
@@ -206,6 +286,10 @@ private:
   ros::Subscriber status_sub_;
   ros::ServiceServer accept_srv_;
   ros::ServiceServer reject_srv_;
+  ros::Publisher fix_pub_;
+  std::unique_ptr<detection::StructureTracker> tracker_;  // after Accept
+  std::uint32_t clouds_tracked_ = 0;
+  std::uint32_t fixes_published_ = 0;
   std::unique_ptr<ros_glue::MissionActionClient> controller_;
   pcl::PointCloud<pcl::PointXYZ> cloud_M_;
   Eigen::Vector3d sensor_M_ = Eigen::Vector3d::Zero();

@@ -8,6 +8,7 @@
 #include "surface_teleop/ros/estimation_state_estimator.h"
 #include "surface_teleop/ros/param_reader.h"
 
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/QuaternionStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
@@ -42,6 +43,11 @@ public:
         nh.subscribe(params_.laser_topic, 20, &StateEstimatorNode::onLaser, this, fast),
         nh.subscribe(params_.height_topic, 20, &StateEstimatorNode::onHeight, this, fast),
         nh.subscribe(params_.flight_status_topic, 10, &StateEstimatorNode::onFlightStatus, this)};
+    if (params_.estimator.use_position_fix)
+    {
+      subscribers_.push_back(nh.subscribe(params_.position_fix_topic, 10,
+                                          &StateEstimatorNode::onPositionFix, this, fast));
+    }
     if (params_.estimator.use_attitude)
     {
       subscribers_.push_back(
@@ -184,6 +190,31 @@ private:
     // No header on the DJI topic: stamped on arrival.
     if (has_origin_)
       estimator_.addBaroHeight(toTime(ros::Time::now()), msg->data);
+  }
+
+  void onPositionFix(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg)
+  {
+    if (!has_origin_)
+      return;
+    if (msg->header.frame_id != params_.map_frame)
+    {
+      ROS_ERROR_THROTTLE(5.0, "state_estimator: position fix in frame '%s', not '%s': dropped",
+                         msg->header.frame_id.c_str(), params_.map_frame.c_str());
+      return;
+    }
+    estimation::PositionFix fix;
+    fix.t_s = toTime(msg->header.stamp);
+    fix.position_m = Eigen::Vector3d(msg->pose.pose.position.x, msg->pose.pose.position.y,
+                                     msg->pose.pose.position.z);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        fix.covariance(r, c) = msg->pose.covariance[static_cast<std::size_t>(6 * r + c)];
+    if (estimator_.addPositionFix(fix) == estimation::UpdateStatus::kIgnored)
+      ROS_WARN_THROTTLE(5.0,
+                        "state_estimator: position fix with no direction within "
+                        "position_fix_max_std_m %.2f m (or not finite): ignored",
+                        params_.estimator.position_fix_max_std_m);
+    publishStatusOnChange(estimator_.time_s());
   }
 
   void onFlightStatus(const std_msgs::UInt8::ConstPtr& msg)

@@ -51,6 +51,38 @@ void readDetectorConfig(const ParamReader& params, detection::StructureDetector:
   }
 }
 
+void readTrackerConfig(const ParamReader& params, detection::StructureTracker::Config* config)
+{
+  detection::StructureTracker::Config& c = *config;
+  params.read("tracker/gate_m", &c.gate_m);
+  params.read("tracker/max_range_m", &c.max_range_m);
+  params.read("tracker/floor_clearance_m", &c.floor_clearance_m);
+  int max_points = static_cast<int>(c.max_points), min_points = static_cast<int>(c.min_points);
+  params.read("tracker/max_points", &max_points);
+  params.read("tracker/min_points", &min_points);
+  if (max_points < 3 || min_points < 3)
+    throw ParameterError("parameters " + params.resolved("tracker/max_points") + " and " +
+                         params.resolved("tracker/min_points") + " must be >= 3");
+  c.max_points = static_cast<std::size_t>(max_points);
+  c.min_points = static_cast<std::size_t>(min_points);
+  params.read("tracker/huber_m", &c.huber_m);
+  params.read("tracker/iterations", &c.iterations);
+  params.read("tracker/point_sigma_m", &c.point_sigma_m);
+  params.read("tracker/independent_points", &c.independent_points);
+  params.read("tracker/min_std_m", &c.min_std_m);
+  params.read("tracker/min_information_share", &c.min_information_share);
+  params.read("tracker/unobserved_std_m", &c.unobserved_std_m);
+  params.read("tracker/max_correction_m", &c.max_correction_m);
+  params.read("tracker/max_rms_m", &c.max_rms_m);
+  const std::string error = detection::validate(c);
+  if (!error.empty())
+  {
+    const std::size_t space = error.find(' ');
+    throw ParameterError("parameter " + params.resolved("tracker/" + error.substr(0, space)) +
+                         error.substr(space));
+  }
+}
+
 void requirePositive(const ParamReader& params, const std::string& name, double value)
 {
   if (!(std::isfinite(value) && value > 0.0))
@@ -116,6 +148,9 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   params.read("controller_status_topic", &p.controller_status_topic);
   params.read("controller_node", &p.controller_node);
   params.read("set_surface_timeout_s", &p.set_surface_timeout_s);
+  params.read("track_accepted_structure", &p.track_accepted_structure);
+  params.read("base_frame", &p.base_frame);
+  params.read("position_fix_topic", &p.position_fix_topic);
   if (p.mode != "cylinder" && p.mode != "plane")
     throw ParameterError("parameter " + params.resolved("mode") + " ('" + p.mode +
                          "') must be 'cylinder' or 'plane'");
@@ -133,7 +168,10 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   requireNonEmpty(params, "map_frame", p.map_frame);
   requireNonEmpty(params, "points_topic", p.points_topic);
   requireNonEmpty(params, "controller_node", p.controller_node);
+  requireNonEmpty(params, "base_frame", p.base_frame);
+  requireNonEmpty(params, "position_fix_topic", p.position_fix_topic);
   readDetectorConfig(params, &p.detector);
+  readTrackerConfig(params, &p.tracker);
   return p;
 }
 
@@ -185,6 +223,34 @@ SurfaceCandidate toCandidateMsg(const detection::DetectionResult& result,
   msg.surface_width1 = surface.width1;
   msg.surface_width2 = surface.width2;
   return msg;
+}
+
+detection::StructureTracker toStructureTracker(const SurfaceCandidate& c,
+                                               const detection::StructureTracker::Config& config)
+{
+  if (c.type == SurfaceCandidate::TYPE_CYLINDER)
+  {
+    detection::PillarFit fit;
+    fit.shape = c.shape == SurfaceCandidate::SHAPE_SQUARE ? detection::PillarShape::kSquare
+                                                          : detection::PillarShape::kRound;
+    fit.axis_point_m = eigen(c.axis_point);
+    fit.radius_m = c.radius;
+    fit.side_m = c.side;
+    fit.yaw_rad = c.yaw;
+    fit.height_m = c.height;
+    return detection::StructureTracker(fit, config);
+  }
+  if (c.type == SurfaceCandidate::TYPE_PLANE)
+  {
+    detection::FacadeFit fit;
+    fit.centre_m = eigen(c.centre);
+    fit.normal = eigen(c.normal);
+    fit.u1 = eigen(c.u1);
+    fit.width_m = c.width;
+    fit.height_m = c.plane_height;
+    return detection::StructureTracker(fit, config);
+  }
+  throw std::invalid_argument("no structure to track: " + c.status);
 }
 
 std::string toSetSurfaceRequest(const SurfaceCandidate& c, double standoff_m,

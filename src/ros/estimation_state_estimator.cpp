@@ -23,6 +23,7 @@ void readEstimatorConfig(const ParamReader& params, estimation::StateEstimator::
   params.read("accel_random_walk_mps3_sqrt_hz", &e.accel_random_walk_mps3_sqrt_hz);
   params.read("baro_bias_sigma_m", &e.baro_bias_sigma_m);
   params.read("baro_bias_correlation_time_s", &e.baro_bias_correlation_time_s);
+  params.read("vo_drift_random_walk_m_sqrt_s", &e.vo_drift_random_walk_m_sqrt_s);
 
   estimation::StateEstimator::Config& c = *config;
   params.read("initial_position_std_m", &c.initial_position_std_m);
@@ -64,6 +65,11 @@ void readEstimatorConfig(const ParamReader& params, estimation::StateEstimator::
   params.read("use_attitude", &c.use_attitude);
   params.read("attitude_tilt_std_rad", &c.attitude_tilt_std_rad);
   params.read("attitude_gate_probability", &c.attitude_gate_probability);
+  params.read("use_position_fix", &c.use_position_fix);
+  params.read("position_fix_max_std_m", &c.position_fix_max_std_m);
+  params.read("position_fix_std_floor_m", &c.position_fix_std_floor_m);
+  params.read("position_fix_gate_probability", &c.position_fix_gate_probability);
+  params.read("position_fix_timeout_s", &c.position_fix_timeout_s);
 }
 
 void requireNonEmpty(const ParamReader& params, const std::string& name, const std::string& value)
@@ -119,6 +125,7 @@ StateEstimatorParams readStateEstimatorParams(const ParamReader& params)
       {"height_topic", &p.height_topic},
       {"flight_status_topic", &p.flight_status_topic},
       {"attitude_topic", &p.attitude_topic},
+      {"position_fix_topic", &p.position_fix_topic},
       {"odometry_topic", &p.odometry_topic}};
   for (const auto& name : names)
   {
@@ -220,7 +227,12 @@ void toStatusMsg(const estimation::StateEstimator& estimator, double now_s, Esti
   msg->height_updates_rejected = c.laser.rejected() + c.baro.rejected();
   msg->vo_resets = c.vo_resets;
   msg->vo_reanchor_requests = c.vo_reanchor_requests;
+  msg->position_fixes_accepted = c.position_fix.accepted;
+  msg->position_fixes_rejected = c.position_fix.rejected();
   const estimation::FilterState& s = estimator.state();
+  msg->vo_drift_m.x = s.vo_drift_m.x();
+  msg->vo_drift_m.y = s.vo_drift_m.y();
+  msg->vo_drift_m.z = s.vo_drift_m.z();
   msg->position_std_m.x = std::sqrt(s.covariance(I::kPosition, I::kPosition));
   msg->position_std_m.y = std::sqrt(s.covariance(I::kPosition + 1, I::kPosition + 1));
   msg->position_std_m.z = std::sqrt(s.covariance(I::kPosition + 2, I::kPosition + 2));

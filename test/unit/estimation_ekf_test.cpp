@@ -35,6 +35,7 @@ se::FilterState perturbed(const se::FilterState& s, const se::ErrorVector& dx)
   p.accel_bias_mps2 += dx.segment<3>(I::kAccelBias);
   p.gyro_bias_rad_s += dx.segment<3>(I::kGyroBias);
   p.baro_bias_m += dx(I::kBaroBias);
+  p.vo_drift_m += dx.segment<3>(I::kVoDrift);
   return p;
 }
 
@@ -98,6 +99,7 @@ TEST(ErrorStateEkf, GivenATiltedStateWhenLinearisingTheMeasurementsThenTheJacobi
                   Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()) *
                   Eigen::AngleAxisd(-0.25, Eigen::Vector3d::UnitX());
   s.baro_bias_m = 0.1;
+  s.vo_drift_m = Eigen::Vector3d(0.04, -0.03, 0.02);
   const Eigen::Quaterniond measured =
       se::quaternionExp(Eigen::Vector3d(0.01, -0.02, 0.03)) * s.orientation;
   expectJacobianMatchesNumeric<1>(s, [](const se::FilterState& x)
@@ -108,6 +110,16 @@ TEST(ErrorStateEkf, GivenATiltedStateWhenLinearisingTheMeasurementsThenTheJacobi
       s, [](const se::FilterState& x) { return se::zeroVelocityMeasurement(x, 0.02); });
   expectJacobianMatchesNumeric<2>(
       s, [&measured](const se::FilterState& x) { return se::tiltMeasurement(x, measured, 0.05); });
+  Eigen::Matrix<double, 3, 2> directions;
+  directions.col(0) = Eigen::Vector3d(0.6, 0.8, 0.0);
+  directions.col(1) = Eigen::Vector3d(-0.8, 0.6, 0.0);
+  expectJacobianMatchesNumeric<2>(s,
+                                  [&directions](const se::FilterState& x)
+                                  {
+                                    return se::positionFixMeasurement<2>(
+                                        x, directions, Eigen::Vector2d(0.5, -0.2),
+                                        Eigen::Vector2d(0.01, 0.02));
+                                  });
   // The attitude part of the pose residual is Log(q^-1 q_m): its Jacobian is the identity
   // up to terms of the size of the residual (2e-4 rad here).
   const Eigen::Vector3d p_measured = s.position_m + Eigen::Vector3d(0.01, 0.02, -0.01);
@@ -125,6 +137,9 @@ TEST(ErrorStateEkf, GivenAPoseUpdateWhenFusedThenTheStateMovesTowardsItAndTheCov
   const se::ErrorStateEkf ekf(se::ErrorStateEkf::Config{});
   se::FilterState s;
   s.covariance = 0.01 * se::ErrorCovariance::Identity();  // 10 cm, 0.1 rad
+  // A VO without drift (vo_drift_random_walk_m_sqrt_s 0): its pose is absolute.
+  s.covariance.middleRows<3>(I::kVoDrift).setZero();
+  s.covariance.middleCols<3>(I::kVoDrift).setZero();
   const Eigen::Vector3d measured(0.1, 0.0, 0.0);
   const se::UpdateOutcome outcome =
       ekf.update(se::poseMeasurement(s, measured, Eigen::Quaterniond::Identity(),
@@ -135,6 +150,42 @@ TEST(ErrorStateEkf, GivenAPoseUpdateWhenFusedThenTheStateMovesTowardsItAndTheCov
   EXPECT_NEAR(s.position_m.x(), 0.05, 1e-9);
   EXPECT_NEAR(s.covariance(0, 0), 0.005, 1e-9);
   EXPECT_NEAR(outcome.mahalanobis_squared, 0.1 * 0.1 / 0.02, 1e-9);
+}
+
+TEST(ErrorStateEkf, GivenADriftingVoWhenAPositionFixDisagreesThenTheDriftTakesTheDifference)
+{
+  se::ErrorStateEkf::Config config;
+  config.vo_drift_random_walk_m_sqrt_s = 0.01;
+  const se::ErrorStateEkf ekf(config);
+  se::FilterState s;
+  s.covariance = 1e-6 * se::ErrorCovariance::Identity();
+  // Given 60 s of propagation at rest: the drift's variance grows as the random walk's.
+  const Eigen::Vector3d at_rest(0.0, 0.0, config.gravity_mps2);
+  for (int k = 0; k < 6000; ++k)
+    ekf.propagate(Eigen::Vector3d::Zero(), at_rest, 0.01, &s);
+  EXPECT_NEAR(s.covariance(I::kVoDrift, I::kVoDrift), 1e-6 + 0.01 * 0.01 * 60.0, 1e-6);
+  // When the VO says x = 8 cm while a fix against the structure says x = 0
+  for (int k = 0; k < 20; ++k)
+  {
+    ASSERT_TRUE(ekf.update(se::poseMeasurement(s, Eigen::Vector3d(0.08, 0.0, 0.0),
+                                               Eigen::Quaterniond::Identity(),
+                                               1e-4 * se::Matrix6d::Identity()),
+                           0.0, &s)
+                    .accepted);
+    ASSERT_TRUE(ekf.update(se::positionFixMeasurement<1>(s, Eigen::Vector3d::UnitX(),
+                                                         Eigen::Matrix<double, 1, 1>(0.0),
+                                                         Eigen::Matrix<double, 1, 1>(0.01)),
+                           0.0, &s)
+                    .accepted);
+  }
+  // Then the position follows the fix and the VO's disagreement is its drift.
+  EXPECT_NEAR(s.position_m.x(), 0.0, 0.005);
+  EXPECT_NEAR(s.vo_drift_m.x(), 0.08, 0.005);
+  EXPECT_NEAR(s.position_m.x() + s.vo_drift_m.x(), 0.08, 0.003);
+  // A re-anchored VO starts again without drift.
+  se::resetVoDrift(&s);
+  EXPECT_EQ(s.vo_drift_m, Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.covariance.middleRows<3>(I::kVoDrift).norm(), 0.0);
 }
 
 TEST(ErrorStateEkf, GivenALongRunOfPropagationsAndUpdatesThenTheCovarianceStaysSymmetricPositive)

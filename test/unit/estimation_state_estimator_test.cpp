@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <random>
 #include <vector>
 
 namespace se = surface_teleop::estimation;
@@ -315,6 +316,62 @@ TEST(StateEstimator, GivenAVoOffsetInHeightAgainstTheLaserThenItIsDownWeightedNo
   EXPECT_LT(trace.errors.velocity_rms_mps, 0.05);
   EXPECT_LT(trace.maxHeightError(5.0, 70.0), 0.03);
   EXPECT_GT(ok, static_cast<long>(0.95 * trace.health.size()));
+}
+
+TEST(StateEstimator, GivenAVoDriftingAcrossAFacadeWhenFixedAgainstItThenTheEstimateStaysRight)
+{
+  // Given a VO that drifts 12 cm along x over the flight (a facade's normal), and 5 Hz fixes
+  // of x against the facade (1 cm noise) that say nothing about y and z
+  std::vector<se::SensorEvent> events = nominalEvents();
+  const auto drift_at = [](double t_s) { return 0.12 * std::max(0.0, t_s - 5.0) / 65.0; };
+  for (se::SensorEvent& e : events)
+    if (e.type == Type::kVo)
+      e.vo.position_m.x() += drift_at(e.stamp_s);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  const auto fly_with_fixes = [&](bool fixes, se::StateEstimator* estimator)
+  {
+    double next_fix_s = 5.0;
+    return fly(events, estimator,
+               [&](double t_s)
+               {
+                 if (!fixes || t_s < next_fix_s)
+                   return;
+                 next_fix_s += 0.2;
+                 se::PositionFix fix;
+                 fix.t_s = t_s - 0.05;  // a cloud's age
+                 fix.position_m = flight().at(fix.t_s).position_m;
+                 fix.position_m.x() += noise(rng);
+                 fix.position_m.y() += 3.0;  // unobserved: must not pull
+                 fix.covariance = Eigen::Vector3d(0.01 * 0.01, 1e4, 1e4).asDiagonal();
+                 estimator->addPositionFix(fix);
+               });
+  };
+  se::StateEstimator with(se::StateEstimator::Config{});
+  const Trace fixed = fly_with_fixes(true, &with);
+  se::StateEstimator without(se::StateEstimator::Config{});
+  const Trace drifting = fly_with_fixes(false, &without);
+  const auto max_x_error = [](const Trace& t, double from_s)
+  {
+    double e = 0.0;
+    for (std::size_t i = 0; i < t.t_s.size(); ++i)
+      if (t.t_s[i] >= from_s)
+        e = std::max(e, std::abs(t.position_error_m[i].x()));
+    return e;
+  };
+  std::printf(
+      "[ figures  ] VO drifting 12 cm along x: max x error %.2f cm with fixes (VO drift "
+      "estimated %.1f cm of %.1f), %.2f cm without; y error max %.2f cm\n",
+      100 * max_x_error(fixed, 20.0), 100 * with.state().vo_drift_m.x(), 100 * drift_at(70.0),
+      100 * max_x_error(drifting, 20.0), 100 * fixed.maxPositionError(20.0, 70.0));
+  // Then the fixes hold x, the drift is the VO's, and the unobserved directions are untouched
+  EXPECT_EQ(with.counters().position_fix.rejected(), 0u);
+  EXPECT_GT(with.counters().position_fix.accepted, 300u);
+  EXPECT_LT(max_x_error(fixed, 20.0), 0.025);
+  EXPECT_NEAR(with.state().vo_drift_m.x(), drift_at(70.0), 0.02);
+  EXPECT_LT(fixed.maxPositionError(20.0, 70.0), 0.04);
+  EXPECT_GT(max_x_error(drifting, 20.0), 0.09);  // the same flight without them: the VO's drift
+  EXPECT_TRUE(fixed.healthIs(se::Health::kOk, 10.0, 70.0));
 }
 
 TEST(StateEstimator, GivenAOneSecondVoDropoutWhenDeadReckoningThenDegradedAndWithinFiveCentimetres)

@@ -4,8 +4,12 @@
 // (body) frame: q_true = q * Exp(dtheta).
 //
 // Nominal state: position p and velocity v of base_link in map (ENU), orientation q (base_link
-// FLU -> map), accelerometer bias b_a and gyro bias b_g (body), barometer bias b_h (m).
-// Error state (16): [dp dv dtheta db_a db_g db_h], indices in ErrorIndex.
+// FLU -> map), accelerometer bias b_a and gyro bias b_g (body), barometer bias b_h (m), and the
+// VO's position drift d (m, map): the VO reports p + d. Odometry drifts: its error is not white
+// but a random walk of its frame (as ethzasl_msf's vision-frame states model it); with d in the
+// state, a measurement of where the MAV is relative to the structure or the floor corrects p,
+// and the VO's disagreement with it goes into d instead of fighting the VO pose by pose.
+// Error state (19): [dp dv dtheta db_a db_g db_h dd], indices in ErrorIndex.
 // Plain functions of a FilterState value: thread-safe, no allocation.
 #pragma once
 
@@ -18,7 +22,7 @@ namespace surface_teleop
 {
 namespace estimation
 {
-constexpr int kErrorDim = 16;
+constexpr int kErrorDim = 19;
 namespace ErrorIndex
 {
 constexpr int kPosition = 0;
@@ -27,6 +31,7 @@ constexpr int kAttitude = 6;
 constexpr int kAccelBias = 9;
 constexpr int kGyroBias = 12;
 constexpr int kBaroBias = 15;
+constexpr int kVoDrift = 16;
 }  // namespace ErrorIndex
 
 using ErrorCovariance = Eigen::Matrix<double, kErrorDim, kErrorDim>;
@@ -41,6 +46,7 @@ struct FilterState
   Eigen::Vector3d accel_bias_mps2 = Eigen::Vector3d::Zero();        // b_a: body
   Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();        // b_g: body
   double baro_bias_m = 0.0;                                         // b_h
+  Eigen::Vector3d vo_drift_m = Eigen::Vector3d::Zero();             // d: VO position - p
   ErrorCovariance covariance = ErrorCovariance::Identity();         // of the error state
 };
 
@@ -73,14 +79,19 @@ public:
     // Barometer bias: first-order Gauss-Markov with this stationary sigma and time constant.
     double baro_bias_sigma_m = 0.15;
     double baro_bias_correlation_time_s = 60.0;
+    // VO drift d: a random walk of this density (0: the VO's pose is taken as absolute, d
+    // stays at zero).
+    double vo_drift_random_walk_m_sqrt_s = 0.01;
   };
 
   explicit ErrorStateEkf(const Config& config) : config_(config) {}
 
   // Integrates the bias-corrected IMU sample over dt_s (Sola eq. 260 nominal kinematics with a
   // mid-interval attitude; eq. 269 error transition and noise), then P = F P F^T + Q.
+  // grow_vo_drift false: the drift's random walk is not added (no reference observes it).
   void propagate(const Eigen::Vector3d& angular_velocity_rad_s,
-                 const Eigen::Vector3d& specific_force_mps2, double dt_s, FilterState* state) const;
+                 const Eigen::Vector3d& specific_force_mps2, double dt_s, FilterState* state,
+                 bool grow_vo_drift = true) const;
 
   // Kalman update with a chi-square gate (gate_threshold <= 0: no gate); on acceptance injects
   // the error into the nominal state and resets it (Sola eq. 282-287).
@@ -101,12 +112,25 @@ std::string validate(const ErrorStateEkf::Config& config);
 
 // Measurement models, linearised at `state`. ----------------------------------------------
 
-// Pose of base_link in map. covariance_xyz_rxyz: 6x6 in the order x y z rotx roty rotz, the
-// rotation part about the axes of map (the pose's parent frame), as nav_msgs/Odometry.
+// The VO's pose of base_link in map: position p + d. covariance_xyz_rxyz: 6x6 in the order
+// x y z rotx roty rotz, the rotation part about the axes of map (the pose's parent frame), as
+// nav_msgs/Odometry.
 LinearizedMeasurement<6> poseMeasurement(const FilterState& state,
                                          const Eigen::Vector3d& position_m,
                                          const Eigen::Quaterniond& orientation,
                                          const Matrix6d& covariance_xyz_rxyz);
+
+// Position fix along N unit directions (columns of `directions`, map): observed_m(k) is the
+// position's component along direction k, with standard deviation std_m(k) (the directions are
+// independent: an eigenbasis of the fix's covariance).
+template <int N>
+LinearizedMeasurement<N> positionFixMeasurement(const FilterState& state,
+                                                const Eigen::Matrix<double, 3, N>& directions,
+                                                const Eigen::Matrix<double, N, 1>& observed_m,
+                                                const Eigen::Matrix<double, N, 1>& std_m);
+
+// Forgets the VO drift (d = 0, uncorrelated, its variance 0): the VO re-anchors on p.
+void resetVoDrift(FilterState* state);
 
 // Downward laser: range along body -z to a horizontal floor at floor_z_m, with
 // z - floor_z = range cos(roll) cos(pitch) + offset_m.
@@ -125,8 +149,8 @@ LinearizedMeasurement<3> zeroVelocityMeasurement(const FilterState& state, doubl
 LinearizedMeasurement<2> tiltMeasurement(const FilterState& state,
                                          const Eigen::Quaterniond& orientation, double std_rad);
 
-// Sets the pose to a measured one with its covariance (local attitude error), and drops the
-// correlations of position and attitude with the rest of the state.
+// Sets the pose to a measured VO one with its covariance (local attitude error), the VO drift to
+// zero, and drops the correlations of position, attitude and drift with the rest of the state.
 void resetPose(const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation,
                const Matrix6d& covariance_xyz_rxyz, FilterState* state);
 

@@ -85,9 +85,20 @@ struct MeasurementCounters
   }
 };
 
+// A position measured against a mapped structure (structure_tracker.h): where base_link is, with
+// a covariance that is large along the directions the structure does not observe (along a
+// facade, up a pillar).
+struct PositionFix
+{
+  double t_s = 0.0;  // the cloud's time
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+};
+
 struct EstimatorCounters
 {
   MeasurementCounters vo;
+  MeasurementCounters position_fix;
   MeasurementCounters laser;
   MeasurementCounters baro;
   MeasurementCounters zero_velocity;
@@ -164,6 +175,21 @@ public:
     bool use_attitude = false;
     double attitude_tilt_std_rad = 0.05;
     double attitude_gate_probability = 0.999;
+
+    // Position fixes against the structure: the directions of the fix's covariance with a
+    // standard deviation up to position_fix_max_std_m are fused (the others say nothing), each
+    // with at least position_fix_std_floor_m.
+    bool use_position_fix = true;
+    double position_fix_max_std_m = 0.3;
+    double position_fix_std_floor_m = 0.01;
+    double position_fix_gate_probability = 0.999;
+    // The VO's drift (ekf.vo_drift_random_walk_m_sqrt_s) grows only while position fixes are
+    // accepted, and for this long after the last one: without a reference that observes it, a
+    // growing drift only loosens the VO's hold on the position (measured: with it growing all
+    // along, vo_dropout.test's 3 s hold on dead reckoning left the surface by 34 cm, bound 20
+    // cm; it stays within it when the drift is frozen). The first fix after a longer gap
+    // first adds the drift's variance of the gap (at most 300 s of it).
+    double position_fix_timeout_s = 2.0;
   };
 
   explicit StateEstimator(const Config& config);
@@ -182,6 +208,7 @@ public:
   UpdateStatus addLaserRange(double t_s, double range_m);
   UpdateStatus addBaroHeight(double t_s, double height_above_takeoff_m);
   UpdateStatus addAttitude(double t_s, const Eigen::Quaterniond& orientation);
+  UpdateStatus addPositionFix(const PositionFix& fix);
   // From the flight status: zero-velocity updates while on the ground.
   void setOnGround(bool on_ground);
   // The VO's own state. A LOST report does not degrade the health by itself (a frame or two
@@ -222,7 +249,9 @@ private:
     kLaser,
     kBaro,
     kZeroVelocity,
-    kAttitude
+    kAttitude,
+    kPositionFix,
+    kVoDriftReset  // the VO was asked to re-anchor on the estimate: its drift starts again at 0
   };
   struct Event
   {
@@ -233,6 +262,13 @@ private:
     double noise_scale = 1.0;  // kVoPose, kVoReset: the VO noise inflation when first fused
     double value = 0.0;        // kLaser: range; kBaro: height
     Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();  // kAttitude
+    // kPositionFix: the fused directions (columns) of the fix, its position along each and the
+    // standard deviation there.
+    int fix_directions = 0;
+    Eigen::Matrix3d fix_basis = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d fix_observed_m = Eigen::Vector3d::Zero();
+    Eigen::Vector3d fix_std_m = Eigen::Vector3d::Zero();
+    double drift_catch_up_m2 = 0.0;  // kPositionFix: drift variance of the gap before it
     bool accepted = false;
     FilterState state;  // just after the event
   };
@@ -254,6 +290,7 @@ private:
   double baro_gate_ = 0.0;
   double zero_velocity_gate_ = 0.0;
   double attitude_gate_ = 0.0;
+  double position_fix_gates_[3] = {0.0, 0.0, 0.0};  // for 1, 2, 3 fused directions
 
   FilterState initial_state_;
   double initial_yaw_rad_ = 0.0;
@@ -267,6 +304,7 @@ private:
   double last_zero_velocity_t_s_ = -1e300;
   double start_t_s_ = 0.0;
   double last_vo_accepted_t_s_ = -1e300;
+  double last_fix_accepted_t_s_ = -1e300;
   bool vo_reported_lost_ = false;
   double vo_lost_t_s_ = 0.0;
   int consecutive_vo_rejections_ = 0;

@@ -7,6 +7,7 @@
 #include "surface_teleop/SetSurface.h"
 #include "surface_teleop/SurfaceCandidate.h"
 #include "surface_teleop/detection/structure_detector.h"
+#include "surface_teleop/detection/structure_tracker.h"
 #include "surface_teleop/ros/param_reader.h"
 
 #include <visualization_msgs/MarkerArray.h>
@@ -37,6 +38,12 @@ struct CylinderDetectorParams
   std::string controller_node = "/surface_controller";
   double set_surface_timeout_s = 2.0;
   detection::StructureDetector::Config detector;
+  // In flight, after Accept: every cloud is aligned on the accepted structure and the position
+  // it gives base_link is published as a fix for the state estimator (structure_tracker.h).
+  bool track_accepted_structure = true;
+  std::string base_frame = "base_link";
+  std::string position_fix_topic = "/structure/position_fix";
+  detection::StructureTracker::Config tracker;
 };
 
 // Reads every parameter of the private NodeHandle (names = the fields' names; the detector's
@@ -46,6 +53,11 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params);
 // The candidate of one detection (type NONE with the reason when nothing was found).
 SurfaceCandidate toCandidateMsg(const detection::DetectionResult& result,
                                 const CylinderDetectorParams& params);
+
+// The tracker of an accepted candidate's structure; throws std::invalid_argument for a
+// candidate without one (TYPE_NONE) or with an invalid fit.
+detection::StructureTracker toStructureTracker(const SurfaceCandidate& candidate,
+                                               const detection::StructureTracker::Config& config);
 
 // The SetSurface request of a candidate at `standoff_m` (> 0); empty message on success, else
 // why the candidate cannot be set (no structure, poor fit, bad stand-off).

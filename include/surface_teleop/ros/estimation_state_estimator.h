@@ -38,6 +38,7 @@ struct StateEstimatorParams
   std::string height_topic = "/dji_sdk/height_above_takeoff";
   std::string flight_status_topic = "/dji_sdk/flight_status";
   std::string attitude_topic = "/dji_sdk/attitude";
+  std::string position_fix_topic = "/structure/position_fix";
   std::string odometry_topic = "/state/odometry";
   // floor_z_m and takeoff_z_m (the barometer's zero) default to initial_z_m.
   estimation::StateEstimator::Config estimator;

@@ -1,0 +1,109 @@
+// Where the MAV is relative to the structure the operator accepted, in flight: the structure
+// fit before take-off (a round or square pillar, or a facade: structure_detector.h) stays where
+// it was found in the map, and every stereo cloud taken in flight, expressed in map through the
+// state estimate of its time, should lie on it. When the estimate has drifted by e, the cloud
+// lies e off the structure: the translation that puts the cloud back on it is -e, measured along
+// the directions the structure's visible faces constrain (across a facade; around a pillar both
+// horizontal directions when two faces or enough of a round one are seen). The state estimator
+// fuses it as a position fix (state_estimator.h, PositionFix) against the VO's drift: the
+// surface is defined relative to the structure, so holding the MAV relative to what the camera
+// sees of it keeps the distance to it right even when the VO or the detection are off.
+//
+// Method: a robust (Huber) Gauss-Newton fit of a translation to the points' signed distances to
+// the structure model, on the points within gate_m of it. Its information is the points' normals'
+// scatter; stereo points are not independent (one disparity bias moves a whole face), so at most
+// independent_points of them count, and the result is refused when it moves more than
+// max_correction_m or leaves the points' RMS distance above max_rms_m.
+//
+// No ROS. Frames: map (ENU, z up, m). align() is const: thread-safe.
+#pragma once
+
+#include "surface_teleop/detection/structure_detector.h"
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace surface_teleop
+{
+namespace detection
+{
+struct StructureTrackerConfig
+{
+  double gate_m = 0.3;             // a point farther from the model is not the structure
+  double max_range_m = 8.0;        // from the sensor: farther stereo points are too noisy
+  double floor_clearance_m = 0.3;  // a point lower above the structure's floor is the floor
+  std::size_t max_points = 4000;   // evenly sub-sampled beyond this
+  std::size_t min_points = 150;    // fewer on the structure: no fix
+  double huber_m = 0.03;           // residuals beyond are down-weighted (Huber)
+  int iterations = 6;
+  double point_sigma_m = 0.03;     // one point's noise at the inspection distance
+  double independent_points = 50;  // correlated stereo errors: at most this many count
+  double min_std_m = 0.01;         // floor on a fused direction's standard deviation
+  // Directions whose information is below this share of the strongest one's are not observed
+  // (along a single face, up a pillar): they get unobserved_std_m.
+  double min_information_share = 0.05;
+  double unobserved_std_m = 100.0;
+  double max_correction_m = 0.25;  // a larger one: the estimate or the model is wrong
+  double max_rms_m = 0.06;         // RMS distance of the used points to the model after the fit
+};
+
+// Empty when valid; otherwise names the first bad field.
+std::string validate(const StructureTrackerConfig& config);
+
+struct StructureAlignment
+{
+  bool valid = false;
+  std::string reason;      // why not valid
+  std::size_t points = 0;  // used (within the gate, after sub-sampling)
+  // Add to the estimate's position: the cloud then lies on the structure.
+  Eigen::Vector3d correction_m = Eigen::Vector3d::Zero();
+  // Of the correction (and of the fixed position), map frame; unobserved directions carry
+  // unobserved_std_m.
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+  int observed_directions = 0;
+  double rms_m = 0.0;  // of the used points' distances to the model, after the fit
+};
+
+class StructureTracker
+{
+public:
+  using Config = StructureTrackerConfig;
+
+  // Throws std::invalid_argument naming the first bad field, or when the fit is not a structure
+  // (a pillar without a positive size, a facade without a horizontal normal).
+  StructureTracker(const PillarFit& pillar, const Config& config = Config());
+  StructureTracker(const FacadeFit& facade, const Config& config = Config());
+
+  // `points_M`: a cloud in map through the estimate; `sensor_M`: the camera's position.
+  StructureAlignment align(const std::vector<Eigen::Vector3d>& points_M,
+                           const Eigen::Vector3d& sensor_M) const;
+
+  // Signed distance of a point to the structure's surface (m, > 0 outside) and its gradient.
+  double signedDistance(const Eigen::Vector3d& p_M, Eigen::Vector3d* gradient) const;
+
+private:
+  enum class Shape
+  {
+    kRoundPillar,
+    kSquarePillar,
+    kFacade
+  };
+  bool inExtent(const Eigen::Vector3d& p_M) const;
+
+  Config config_;
+  Shape shape_;
+  Eigen::Vector3d origin_M_;  // pillar: axis point at the floor; facade: centre
+  double radius_m_ = 0.0;     // round pillar
+  double half_side_m_ = 0.0;  // square pillar
+  double yaw_rad_ = 0.0;      // square pillar: a face's normal
+  Eigen::Vector3d normal_M_ = Eigen::Vector3d::UnitX();  // facade
+  Eigen::Vector3d along_M_ = Eigen::Vector3d::UnitY();   // facade
+  double half_width_m_ = 0.0;                            // facade
+  double half_height_m_ = 0.0;                           // facade
+};
+
+}  // namespace detection
+}  // namespace surface_teleop

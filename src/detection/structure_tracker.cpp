@@ -1,0 +1,253 @@
+#include "surface_teleop/detection/structure_tracker.h"
+
+#include "../sim/config_check.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace surface_teleop
+{
+namespace detection
+{
+namespace
+{
+// Points up to this far outside a facade's fitted extent still belong to it: the fit saw only
+// part of it from the take-off pose.
+constexpr double kFacadeExtentMarginM = 2.0;
+
+void requireValid(const StructureTrackerConfig& config)
+{
+  const std::string reason = validate(config);
+  if (!reason.empty())
+    throw std::invalid_argument("invalid structure tracker config: " + reason);
+}
+}  // namespace
+
+std::string validate(const StructureTrackerConfig& c)
+{
+  sim::ConfigCheck check;
+  check.positive("gate_m", c.gate_m)
+      .positive("max_range_m", c.max_range_m)
+      .nonNegative("floor_clearance_m", c.floor_clearance_m)
+      .require(c.max_points >= c.min_points && c.min_points >= 3,
+               "min_points must be >= 3 and max_points >= min_points")
+      .positive("huber_m", c.huber_m)
+      .inRange("iterations", c.iterations, 1, 100)
+      .positive("point_sigma_m", c.point_sigma_m)
+      .inRange("independent_points", c.independent_points, 1.0, 1e6)
+      .positive("min_std_m", c.min_std_m)
+      .inRange("min_information_share", c.min_information_share, 1e-6, 1.0)
+      .require(c.unobserved_std_m > c.min_std_m, "unobserved_std_m must exceed min_std_m")
+      .positive("max_correction_m", c.max_correction_m)
+      .require(c.max_correction_m < c.gate_m, "max_correction_m must be below gate_m")
+      .positive("max_rms_m", c.max_rms_m);
+  return check.error();
+}
+
+StructureTracker::StructureTracker(const PillarFit& pillar, const Config& config)
+  : config_(config), origin_M_(pillar.axis_point_m)
+{
+  requireValid(config_);
+  if (!origin_M_.allFinite())
+    throw std::invalid_argument("structure tracker: the pillar's axis point is not finite");
+  if (pillar.shape == PillarShape::kSquare)
+  {
+    if (!(std::isfinite(pillar.side_m) && pillar.side_m > 0.0 && std::isfinite(pillar.yaw_rad)))
+      throw std::invalid_argument("structure tracker: a square pillar needs a side > 0 and a yaw");
+    shape_ = Shape::kSquarePillar;
+    half_side_m_ = 0.5 * pillar.side_m;
+    yaw_rad_ = pillar.yaw_rad;
+  }
+  else
+  {
+    if (!(std::isfinite(pillar.radius_m) && pillar.radius_m > 0.0))
+      throw std::invalid_argument("structure tracker: a round pillar needs a radius > 0");
+    shape_ = Shape::kRoundPillar;
+    radius_m_ = pillar.radius_m;
+  }
+}
+
+StructureTracker::StructureTracker(const FacadeFit& facade, const Config& config)
+  : config_(config), shape_(Shape::kFacade), origin_M_(facade.centre_m)
+{
+  requireValid(config_);
+  Eigen::Vector3d n = facade.normal;
+  n.z() = 0.0;
+  if (!origin_M_.allFinite() || !n.allFinite() || n.norm() < 0.5 ||
+      !(std::isfinite(facade.width_m) && facade.width_m > 0.0) ||
+      !(std::isfinite(facade.height_m) && facade.height_m > 0.0))
+    throw std::invalid_argument(
+        "structure tracker: a facade needs a finite centre, a horizontal normal and a size > 0");
+  normal_M_ = n.normalized();
+  along_M_ = normal_M_.cross(Eigen::Vector3d::UnitZ()).normalized();
+  half_width_m_ = 0.5 * facade.width_m + kFacadeExtentMarginM;
+  half_height_m_ = 0.5 * facade.height_m + kFacadeExtentMarginM;
+}
+
+double StructureTracker::signedDistance(const Eigen::Vector3d& p_M, Eigen::Vector3d* gradient) const
+{
+  switch (shape_)
+  {
+    case Shape::kFacade:
+      *gradient = normal_M_;
+      return normal_M_.dot(p_M - origin_M_);
+    case Shape::kRoundPillar:
+    {
+      const Eigen::Vector2d r = (p_M - origin_M_).head<2>();
+      const double norm = r.norm();
+      const Eigen::Vector2d dir =
+          norm > 1e-9 ? Eigen::Vector2d(r / norm) : Eigen::Vector2d::UnitX();
+      *gradient = Eigen::Vector3d(dir.x(), dir.y(), 0.0);
+      return norm - radius_m_;
+    }
+    case Shape::kSquarePillar:
+      break;
+  }
+  // The square section in its own axes (x along the face normal at yaw_rad).
+  const double c = std::cos(yaw_rad_), s = std::sin(yaw_rad_);
+  const Eigen::Vector2d d = (p_M - origin_M_).head<2>();
+  const Eigen::Vector2d local(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+  const Eigen::Vector2d q = local.cwiseAbs() - Eigen::Vector2d::Constant(half_side_m_);
+  const Eigen::Vector2d outside = q.cwiseMax(0.0);
+  const Eigen::Vector2d sign(local.x() >= 0.0 ? 1.0 : -1.0, local.y() >= 0.0 ? 1.0 : -1.0);
+  double distance;
+  Eigen::Vector2d g_local;
+  if (outside.squaredNorm() > 0.0)
+  {
+    distance = outside.norm();
+    g_local = sign.cwiseProduct(outside) / distance;  // from the nearest face or corner
+  }
+  else
+  {
+    // Inside: the nearest face.
+    const int axis = q.x() > q.y() ? 0 : 1;
+    distance = q(axis);
+    g_local = Eigen::Vector2d::Zero();
+    g_local(axis) = sign(axis);
+  }
+  *gradient =
+      Eigen::Vector3d(c * g_local.x() - s * g_local.y(), s * g_local.x() + c * g_local.y(), 0.0);
+  return distance;
+}
+
+bool StructureTracker::inExtent(const Eigen::Vector3d& p_M) const
+{
+  if (shape_ != Shape::kFacade)
+    return p_M.z() >= origin_M_.z() + config_.floor_clearance_m;
+  const Eigen::Vector3d d = p_M - origin_M_;
+  return std::abs(d.dot(along_M_)) <= half_width_m_ && std::abs(d.z()) <= half_height_m_;
+}
+
+StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& points_M,
+                                           const Eigen::Vector3d& sensor_M) const
+{
+  StructureAlignment out;
+  // The points on the structure at the estimate: finite, in range, above its floor, near it.
+  std::vector<Eigen::Vector3d> used;
+  used.reserve(points_M.size());
+  const double max_range_sq = config_.max_range_m * config_.max_range_m;
+  Eigen::Vector3d gradient;
+  for (const Eigen::Vector3d& p : points_M)
+  {
+    if (!p.allFinite() || (p - sensor_M).squaredNorm() > max_range_sq || !inExtent(p))
+      continue;
+    if (std::abs(signedDistance(p, &gradient)) <= config_.gate_m)
+      used.push_back(p);
+  }
+  if (used.size() > config_.max_points)
+  {
+    // Evenly spaced over the cloud's order (the image's rows): keeps its spatial spread.
+    std::vector<Eigen::Vector3d> kept;
+    kept.reserve(config_.max_points);
+    const double step = static_cast<double>(used.size()) / static_cast<double>(config_.max_points);
+    for (std::size_t i = 0; i < config_.max_points; ++i)
+      kept.push_back(used[static_cast<std::size_t>(i * step)]);
+    used.swap(kept);
+  }
+  out.points = used.size();
+  if (used.size() < config_.min_points)
+  {
+    std::ostringstream reason;
+    reason << used.size() << " points on the structure (min_points " << config_.min_points << ")";
+    out.reason = reason.str();
+    return out;
+  }
+
+  // Gauss-Newton on the translation t: r_i(t) = sd(p_i + t), d r_i / d t = gradient_i.
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+  double weighted_sq = 0.0, weight_sum = 0.0;
+  for (int iteration = 0; iteration < config_.iterations; ++iteration)
+  {
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    weighted_sq = weight_sum = 0.0;
+    for (const Eigen::Vector3d& p : used)
+    {
+      const double r = signedDistance(p + t, &gradient);
+      const double w = std::abs(r) <= config_.huber_m ? 1.0 : config_.huber_m / std::abs(r);
+      H += w * gradient * gradient.transpose();
+      b -= w * r * gradient;
+      weighted_sq += w * r * r;
+      weight_sum += w;
+    }
+    information = H;
+    // Unobserved directions (vertical, along a face) have no information: a tiny damping keeps
+    // them at zero step.
+    const double damping = 1e-9 * std::max(H.trace(), 1.0);
+    const Eigen::Vector3d step = (H + damping * Eigen::Matrix3d::Identity()).ldlt().solve(b);
+    t += step;
+    if (step.norm() < 1e-5)
+      break;
+  }
+  out.rms_m = std::sqrt(weighted_sq / std::max(weight_sum, 1e-12));
+  out.correction_m = t;
+
+  // Covariance: (sum of w g g^T)^-1 sigma^2, with the points counted at most as
+  // independent_points, on the observed directions.
+  const double count_scale =
+      std::min(1.0, config_.independent_points / static_cast<double>(used.size()));
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(information * count_scale);
+  const double strongest = eigen.eigenvalues().maxCoeff();
+  Eigen::Vector3d variance;
+  for (int i = 0; i < 3; ++i)
+  {
+    const double lambda = eigen.eigenvalues()(i);
+    if (strongest > 0.0 && lambda >= config_.min_information_share * strongest)
+    {
+      const double std_m = std::max(config_.point_sigma_m / std::sqrt(lambda), config_.min_std_m);
+      variance(i) = std_m * std_m;
+      ++out.observed_directions;
+    }
+    else
+    {
+      variance(i) = config_.unobserved_std_m * config_.unobserved_std_m;
+      // No information there: the step along it is the damping's, i.e. none.
+      out.correction_m -=
+          eigen.eigenvectors().col(i).dot(out.correction_m) * eigen.eigenvectors().col(i);
+    }
+  }
+  out.covariance = eigen.eigenvectors() * variance.asDiagonal() * eigen.eigenvectors().transpose();
+
+  std::ostringstream reason;
+  reason.precision(3);
+  if (out.observed_directions == 0)
+    reason << "the points constrain no direction";
+  else if (out.correction_m.norm() > config_.max_correction_m)
+    reason << "correction " << 100.0 * out.correction_m.norm() << " cm (max_correction_m "
+           << 100.0 * config_.max_correction_m << " cm)";
+  else if (out.rms_m > config_.max_rms_m)
+    reason << "the points lie " << 100.0 * out.rms_m << " cm RMS off the structure (max_rms_m "
+           << 100.0 * config_.max_rms_m << " cm)";
+  out.reason = reason.str();
+  out.valid = out.reason.empty();
+  return out;
+}
+
+}  // namespace detection
+}  // namespace surface_teleop

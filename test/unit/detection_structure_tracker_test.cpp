@@ -1,0 +1,196 @@
+// The structure tracker: a cloud seen through a drifted estimate lies off the accepted
+// structure by the drift; the tracker measures it along the directions the visible faces
+// constrain, and refuses what is not the structure.
+#include "surface_teleop/detection/structure_tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace surface_teleop
+{
+namespace detection
+{
+namespace
+{
+// The warehouse's pillar: 1 m x 1 m, axis at the origin, faces along x and y.
+PillarFit squarePillar()
+{
+  PillarFit fit;
+  fit.shape = PillarShape::kSquare;
+  fit.axis_point_m = Eigen::Vector3d::Zero();
+  fit.side_m = 1.0;
+  fit.radius_m = std::sqrt(0.5);
+  fit.yaw_rad = 0.0;
+  fit.height_m = 6.0;
+  return fit;
+}
+
+// Points of the true structure's surface visible from `sensor` (every surface point whose
+// outward normal faces it), with stereo-like noise, then shifted by `drift` (what an estimate
+// off by `drift` makes of them).
+std::vector<Eigen::Vector3d> seen(const StructureTracker& truth, const Eigen::Vector3d& sensor,
+                                  const Eigen::Vector3d& drift, double noise_m, unsigned seed)
+{
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_m);
+  std::vector<Eigen::Vector3d> points;
+  // Sample a box around the structure densely and keep what lies on its surface.
+  for (double x = -6.0; x <= 6.0; x += 0.02)
+    for (double y = -6.0; y <= 6.0; y += 0.02)
+    {
+      Eigen::Vector3d g;
+      const Eigen::Vector3d p(x, y, 0.0);
+      if (std::abs(truth.signedDistance(p, &g)) > 0.01)
+        continue;
+      if (g.dot(sensor - p) <= 0.0)
+        continue;  // a face turned away
+      for (double z = 0.5; z <= 3.0; z += 0.25)
+      {
+        const Eigen::Vector3d q(x, y, z);
+        points.push_back(q + drift + noise(rng) * (sensor - q).normalized());
+      }
+    }
+  return points;
+}
+
+TEST(StructureTracker, MeasuresTheDriftAcrossBothFacesOfASquarePillarSeenAtItsCorner)
+{
+  const StructureTracker tracker(squarePillar());
+  // At 45 deg: two faces visible, both horizontal directions constrained.
+  const Eigen::Vector3d sensor(-3.0, -3.0, 1.5);
+  const Eigen::Vector3d drift(0.06, -0.04, 0.05);
+  const StructureAlignment a = tracker.align(seen(tracker, sensor, drift, 0.02, 1), sensor);
+  ASSERT_TRUE(a.valid) << a.reason;
+  EXPECT_EQ(a.observed_directions, 2);
+  EXPECT_NEAR(a.correction_m.x(), -drift.x(), 0.01);
+  EXPECT_NEAR(a.correction_m.y(), -drift.y(), 0.01);
+  EXPECT_NEAR(a.correction_m.z(), 0.0, 1e-6);  // a vertical pillar says nothing about height
+  EXPECT_GT(a.covariance(2, 2), 100.0);
+  EXPECT_LE(std::sqrt(a.covariance(0, 0)), 0.02);
+  EXPECT_LE(a.rms_m, 0.03);
+}
+
+TEST(StructureTracker, OneFaceConstrainsOnlyItsNormal)
+{
+  const StructureTracker tracker(squarePillar());
+  // Facing the -x face head on: the side faces are edge-on (not in the cloud).
+  const Eigen::Vector3d sensor(-4.0, 0.0, 1.5);
+  const Eigen::Vector3d drift(0.05, 0.08, 0.0);
+  const StructureAlignment a = tracker.align(seen(tracker, sensor, drift, 0.02, 2), sensor);
+  ASSERT_TRUE(a.valid) << a.reason;
+  EXPECT_EQ(a.observed_directions, 1);
+  EXPECT_NEAR(a.correction_m.x(), -drift.x(), 0.01);
+  EXPECT_NEAR(a.correction_m.y(), 0.0, 1e-3);  // along the face: not observed, not moved
+  EXPECT_GT(a.covariance(1, 1), 100.0);
+}
+
+TEST(StructureTracker, RoundPillarAndFacade)
+{
+  PillarFit round;
+  round.shape = PillarShape::kRound;
+  round.radius_m = 0.4;
+  round.side_m = 0.8;
+  const StructureTracker pillar(round);
+  const Eigen::Vector3d sensor(0.0, -2.5, 1.5);
+  const Eigen::Vector3d drift(-0.03, 0.07, 0.0);
+  const StructureAlignment a = pillar.align(seen(pillar, sensor, drift, 0.015, 3), sensor);
+  ASSERT_TRUE(a.valid) << a.reason;
+  EXPECT_NEAR(a.correction_m.y(), -drift.y(), 0.01);  // radial: well observed
+  EXPECT_GE(a.observed_directions, 1);
+  if (a.observed_directions == 2)  // tangential, from the curvature of the visible arc
+    EXPECT_NEAR(a.correction_m.x(), -drift.x(), 0.02);
+
+  FacadeFit facade;
+  facade.centre_m = Eigen::Vector3d(0.0, 2.0, 1.5);
+  facade.normal = Eigen::Vector3d(0.0, -1.0, 0.0);
+  facade.u1 = Eigen::Vector3d(1.0, 0.0, 0.0);
+  facade.width_m = 6.0;
+  facade.height_m = 3.0;
+  const StructureTracker wall(facade);
+  std::vector<Eigen::Vector3d> points;
+  for (double x = -3.0; x <= 3.0; x += 0.05)
+    for (double z = 0.5; z <= 3.0; z += 0.05)
+      points.emplace_back(x + 0.1, 2.0 - 0.04, z);  // seen 4 cm nearer, shifted along it too
+  const StructureAlignment w = wall.align(points, Eigen::Vector3d(0.0, -2.0, 1.5));
+  ASSERT_TRUE(w.valid) << w.reason;
+  EXPECT_EQ(w.observed_directions, 1);
+  EXPECT_NEAR(w.correction_m.y(), 0.04, 1e-3);
+  EXPECT_NEAR(w.correction_m.x(), 0.0, 1e-6);
+}
+
+TEST(StructureTracker, TheFloorAndOtherStructuresDoNotPullTheFix)
+{
+  const StructureTracker tracker(squarePillar());
+  const Eigen::Vector3d sensor(-3.0, -3.0, 1.5);
+  const Eigen::Vector3d drift(0.05, 0.05, 0.0);
+  std::vector<Eigen::Vector3d> points = seen(tracker, sensor, drift, 0.02, 4);
+  const std::size_t on_pillar = points.size();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  for (std::size_t i = 0; i < on_pillar; ++i)
+    points.emplace_back(u(rng), u(rng), 0.01);  // the floor
+  for (std::size_t i = 0; i < on_pillar / 2; ++i)
+    points.emplace_back(3.0, u(rng), 1.0 + 0.2 * u(rng));  // a wall behind
+  // Stereo mismatches near the pillar: within the gate, pulled off by the Huber weights.
+  for (std::size_t i = 0; i < on_pillar / 20; ++i)
+    points.emplace_back(-0.5 - 0.25, -0.5 + 0.1 * u(rng), 1.5);
+  const StructureAlignment a = tracker.align(points, sensor);
+  ASSERT_TRUE(a.valid) << a.reason;
+  EXPECT_NEAR(a.correction_m.x(), -drift.x(), 0.015);
+  EXPECT_NEAR(a.correction_m.y(), -drift.y(), 0.015);
+}
+
+TEST(StructureTracker, RefusesWhatIsNotTheStructure)
+{
+  const StructureTracker tracker(squarePillar());
+  const Eigen::Vector3d sensor(-3.0, -3.0, 1.5);
+  // Too few points: the pillar out of view.
+  std::vector<Eigen::Vector3d> few(seen(tracker, sensor, Eigen::Vector3d::Zero(), 0.02, 6));
+  few.resize(20);
+  StructureAlignment a = tracker.align(few, sensor);
+  EXPECT_FALSE(a.valid);
+  EXPECT_NE(a.reason.find("min_points"), std::string::npos) << a.reason;
+  // A drift beyond max_correction_m (0.25 m, within the 0.3 m gate).
+  a = tracker.align(seen(tracker, sensor, Eigen::Vector3d(0.2, 0.2, 0.0), 0.02, 7), sensor);
+  EXPECT_FALSE(a.valid);
+  EXPECT_NE(a.reason.find("max_correction_m"), std::string::npos) << a.reason;
+  // A cloud of noise around the pillar: no structure there.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-0.8, 0.8);
+  std::vector<Eigen::Vector3d> noise;
+  for (int i = 0; i < 2000; ++i)
+    noise.emplace_back(u(rng), u(rng), 1.0 + u(rng));
+  a = tracker.align(noise, sensor);
+  EXPECT_FALSE(a.valid) << "noise taken for the pillar";
+  // NaN points are skipped, not fused.
+  std::vector<Eigen::Vector3d> with_nan = seen(tracker, sensor, Eigen::Vector3d::Zero(), 0.02, 9);
+  with_nan.emplace_back(std::nan(""), 0.0, 1.0);
+  a = tracker.align(with_nan, sensor);
+  ASSERT_TRUE(a.valid) << a.reason;
+  EXPECT_TRUE(a.correction_m.allFinite());
+}
+
+TEST(StructureTracker, ValidatesItsConfigAndModel)
+{
+  StructureTrackerConfig c;
+  EXPECT_EQ(validate(c), "");
+  c.max_correction_m = 0.5;  // beyond the gate: a fix the gate could never have seen
+  EXPECT_NE(validate(c).find("max_correction_m"), std::string::npos);
+  c = StructureTrackerConfig();
+  c.point_sigma_m = std::nan("");
+  EXPECT_NE(validate(c).find("point_sigma_m"), std::string::npos);
+  EXPECT_THROW(StructureTracker(squarePillar(), c), std::invalid_argument);
+  PillarFit bad = squarePillar();
+  bad.side_m = 0.0;
+  EXPECT_THROW(StructureTracker{bad}, std::invalid_argument);
+  FacadeFit flat;
+  flat.normal = Eigen::Vector3d::UnitZ();  // a floor is not a facade
+  flat.width_m = flat.height_m = 1.0;
+  EXPECT_THROW(StructureTracker{flat}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace detection
+}  // namespace surface_teleop
