@@ -165,9 +165,12 @@ template <typename Evaluate>
 void searchChunk(const RowContext& c, int u0, int n, int lo, int hi, WindowEnergies* window,
                  Evaluate&& evaluate)
 {
-  const bool store_window = hi - lo + 1 <= WindowEnergies::kMaxWindow;
-  window->lo = lo;
-  window->hi = store_window ? hi : lo - 1;
+  const bool store_window = window && hi - lo + 1 <= WindowEnergies::kMaxWindow;
+  if (window)
+  {
+    window->lo = lo;
+    window->hi = store_window ? hi : lo - 1;
+  }
   const int cell_first = u0 / c.grid->cell_px;
   const int cell_last = (u0 + n - 1) / c.grid->cell_px;
   const int16_t* first = c.grid->disparities.data() + c.cell_offsets[cell_first];
@@ -294,10 +297,30 @@ void bestOfChunk(const RowContext& c, int u0, uint32_t* best_out, WindowEnergies
 #elif defined(__AVX2__)
 constexpr int kChunk = 8;
 
-// The same on 8 pixels (AVX2 has no mask registers: lanes are masked by all-ones words).
-// Lane l is pixel 2 (l % 4) + l / 4.
+inline int horizontalMin(__m256i x)
+{
+  __m128i m = _mm_min_epi32(_mm256_castsi256_si128(x), _mm256_extracti128_si256(x, 1));
+  m = _mm_min_epi32(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(1, 0, 3, 2)));
+  m = _mm_min_epi32(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtsi128_si32(m);
+}
+
+inline int horizontalMax(__m256i x)
+{
+  __m128i m = _mm_max_epi32(_mm256_castsi256_si128(x), _mm256_extracti128_si256(x, 1));
+  m = _mm_max_epi32(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(1, 0, 3, 2)));
+  m = _mm_max_epi32(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtsi128_si32(m);
+}
+
+// The same on 8 pixels (AVX2 has no mask registers: lanes are masked by all-ones words), and
+// the disparities of pixels u0 .. u0 + 7 (those before the width) written to out. Lane l is
+// pixel 2 (l % 4) + l / 4. The energies at d - 1 and d + 1 of each lane's best d are tracked
+// in registers while the window's consecutive disparities are searched, so that the sub-pixel
+// fit is one vector step; a lane whose best lies at the window's end or outside it gets them
+// computed (finish), with the same values.
 template <bool kReferenceIsLeft>
-void bestOfChunk(const RowContext& c, int u0, uint32_t* best_out, WindowEnergies* window)
+void matchChunk(const RowContext& c, int u0, float* out)
 {
   const ElasConfig& config = *c.config;
   const int width = c.reference->width;
@@ -305,16 +328,28 @@ void bestOfChunk(const RowContext& c, int u0, uint32_t* best_out, WindowEnergies
   const __m256i order = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);    // lane -> pixel
   const __m256i restore = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);  // pixel -> lane
 
-  float mu_buf[8];
-  int texture_buf[8];
-  for (int j = 0; j < 8; ++j)
+  __m256 mu_pixels;
+  __m256i texture_pixels;
+  if (n == 8)
   {
-    mu_buf[j] = j < n ? c.mu[u0 + j] : kInvalidDisparity;
-    texture_buf[j] = j < n ? c.texture[u0 + j] : 0;
+    mu_pixels = _mm256_loadu_ps(c.mu + u0);
+    texture_pixels =
+        _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(c.texture + u0)));
   }
-  const __m256 mu = _mm256_permutevar8x32_ps(_mm256_loadu_ps(mu_buf), order);
-  const __m256i texture = _mm256_permutevar8x32_epi32(
-      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(texture_buf)), order);
+  else
+  {
+    float mu_buf[8];
+    int texture_buf[8];
+    for (int j = 0; j < 8; ++j)
+    {
+      mu_buf[j] = j < n ? c.mu[u0 + j] : kInvalidDisparity;
+      texture_buf[j] = j < n ? c.texture[u0 + j] : 0;
+    }
+    mu_pixels = _mm256_loadu_ps(mu_buf);
+    texture_pixels = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(texture_buf));
+  }
+  const __m256 mu = _mm256_permutevar8x32_ps(mu_pixels, order);
+  const __m256i texture = _mm256_permutevar8x32_epi32(texture_pixels, order);
   const __m256i u = _mm256_add_epi32(_mm256_set1_epi32(u0), order);
   const __m256i d_max =
       _mm256_min_epi32(_mm256_set1_epi32(config.disp_max_px),
@@ -323,25 +358,12 @@ void bestOfChunk(const RowContext& c, int u0, uint32_t* best_out, WindowEnergies
       _mm256_castps_si256(_mm256_cmp_ps(mu, _mm256_setzero_ps(), _CMP_GE_OQ)),
       _mm256_and_si256(_mm256_cmpgt_epi32(texture, _mm256_set1_epi32(c.min_texture - 1)),
                        _mm256_cmpgt_epi32(d_max, _mm256_set1_epi32(config.disp_min_px - 1))));
-  window->hi = window->lo - 1;
   const __m256i mu_i = _mm256_cvttps_epi32(_mm256_add_ps(mu, _mm256_set1_ps(0.5f)));
-  int valid_buf[8];
-  int mu_i_buf[8];
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(valid_buf), valid);
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(mu_i_buf), mu_i);
-  int mu_lo = INT_MAX;
-  int mu_hi = INT_MIN;
-  for (int l = 0; l < 8; ++l)
-  {
-    if (valid_buf[l])
-    {
-      mu_lo = std::min(mu_lo, mu_i_buf[l]);
-      mu_hi = std::max(mu_hi, mu_i_buf[l]);
-    }
-  }
+  const int mu_lo = horizontalMin(_mm256_blendv_epi8(_mm256_set1_epi32(INT_MAX), mu_i, valid));
+  const int mu_hi = horizontalMax(_mm256_blendv_epi8(_mm256_set1_epi32(INT_MIN), mu_i, valid));
   if (mu_lo > mu_hi)
   {
-    std::fill(best_out, best_out + 8, kNoCandidate);
+    std::fill(out, out + n, kInvalidDisparity);
     return;
   }
   const int lo = std::max(config.disp_min_px, mu_lo - config.sradius_px);
@@ -358,46 +380,93 @@ void bestOfChunk(const RowContext& c, int u0, uint32_t* best_out, WindowEnergies
   const __m256i penalty_hi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.penalty + 8));
   const __m256i radius = _mm256_set1_epi32(config.sradius_px);
   const __m256i all = _mm256_set1_epi32(-1);
+  const __m256i none = _mm256_setzero_si256();
   __m256i best = all;
-  searchChunk(
-      c, u0, n, lo, hi, window,
-      [&](int d, bool window_only, int* energy_out)
-      {
-        const uint8_t* p =
-            kReferenceIsLeft ? part - d * kDescriptorBytes : part + d * kDescriptorBytes;
-        auto sad_of = [&](int k) {
-          return _mm256_sad_epu8(r[k],
-                                 _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32 * k)));
-        };
-        // Each 128-bit lane of s_k holds the two half sums of pixel 2k + lane.
-        const __m256i b01 = _mm256_or_si256(sad_of(0), _mm256_bslli_epi128(sad_of(1), 4));
-        const __m256i b23 = _mm256_or_si256(sad_of(2), _mm256_bslli_epi128(sad_of(3), 4));
-        const __m256i sad =
-            _mm256_add_epi32(_mm256_unpacklo_epi64(b01, b23), _mm256_unpackhi_epi64(b01, b23));
-        const __m256i dv = _mm256_set1_epi32(d);
-        const __m256i dist = _mm256_min_epu32(_mm256_abs_epi32(_mm256_sub_epi32(dv, mu_i)),
-                                              _mm256_set1_epi32(kPenaltyTable - 1));
-        // A 16-entry table from two 8-entry permutes.
-        const __m256i pen = _mm256_blendv_epi8(_mm256_permutevar8x32_epi32(penalty_lo, dist),
-                                               _mm256_permutevar8x32_epi32(penalty_hi, dist),
-                                               _mm256_cmpgt_epi32(dist, _mm256_set1_epi32(7)));
-        const __m256i energy = _mm256_add_epi32(_mm256_slli_epi32(sad, 3), pen);
-        const __m256i packed = _mm256_or_si256(_mm256_slli_epi32(energy, kDispBits), dv);
-        __m256i allowed = _mm256_andnot_si256(_mm256_cmpgt_epi32(dv, d_max), valid);
-        if (window_only)
-        {
-          allowed = _mm256_andnot_si256(_mm256_cmpgt_epi32(dist, radius), allowed);
-        }
-        // A lane that may not take d sees an all-ones (never smaller) candidate.
-        best = _mm256_min_epu32(best, _mm256_or_si256(packed, _mm256_xor_si256(allowed, all)));
-        if (energy_out)
-        {
-          _mm256_storeu_si256(reinterpret_cast<__m256i*>(energy_out),
-                              _mm256_permutevar8x32_epi32(energy, restore));
-        }
-      });
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(best_out),
-                      _mm256_permutevar8x32_epi32(best, restore));
+  // Per lane: the energies at d - 1 and d + 1 of its best d, whether both are known, whether
+  // the best was found at the previous window disparity (e_plus is the next one's energy),
+  // and the energies of the previous window disparity.
+  __m256i e_minus = none;
+  __m256i e_plus = none;
+  __m256i known = none;
+  __m256i pending = none;
+  __m256i previous = none;
+  searchChunk(c, u0, n, lo, hi, nullptr,
+              [&](int d, bool window_only, int*)
+              {
+                const uint8_t* p =
+                    kReferenceIsLeft ? part - d * kDescriptorBytes : part + d * kDescriptorBytes;
+                auto sad_of = [&](int k) {
+                  return _mm256_sad_epu8(
+                      r[k], _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32 * k)));
+                };
+                // Each 128-bit lane of s_k holds the two half sums of pixel 2k + lane.
+                const __m256i b01 = _mm256_or_si256(sad_of(0), _mm256_bslli_epi128(sad_of(1), 4));
+                const __m256i b23 = _mm256_or_si256(sad_of(2), _mm256_bslli_epi128(sad_of(3), 4));
+                const __m256i sad = _mm256_add_epi32(_mm256_unpacklo_epi64(b01, b23),
+                                                     _mm256_unpackhi_epi64(b01, b23));
+                const __m256i dv = _mm256_set1_epi32(d);
+                const __m256i dist = _mm256_min_epu32(_mm256_abs_epi32(_mm256_sub_epi32(dv, mu_i)),
+                                                      _mm256_set1_epi32(kPenaltyTable - 1));
+                // A 16-entry table from two 8-entry permutes.
+                const __m256i pen =
+                    _mm256_blendv_epi8(_mm256_permutevar8x32_epi32(penalty_lo, dist),
+                                       _mm256_permutevar8x32_epi32(penalty_hi, dist),
+                                       _mm256_cmpgt_epi32(dist, _mm256_set1_epi32(7)));
+                const __m256i energy = _mm256_add_epi32(_mm256_slli_epi32(sad, 3), pen);
+                const __m256i packed = _mm256_or_si256(_mm256_slli_epi32(energy, kDispBits), dv);
+                __m256i allowed = _mm256_andnot_si256(_mm256_cmpgt_epi32(dv, d_max), valid);
+                if (window_only)
+                {
+                  allowed = _mm256_andnot_si256(_mm256_cmpgt_epi32(dist, radius), allowed);
+                }
+                // A lane that may not take d sees an all-ones (never smaller) candidate; packed
+                // candidates differ in their disparity bits, so equal means not improved.
+                const __m256i updated =
+                    _mm256_min_epu32(best, _mm256_or_si256(packed, _mm256_xor_si256(allowed, all)));
+                const __m256i improved = _mm256_xor_si256(_mm256_cmpeq_epi32(updated, best), all);
+                best = updated;
+                if (d >= lo && d <= hi)
+                {
+                  // The window comes first, d ascending: the previous call was d - 1.
+                  e_plus = _mm256_blendv_epi8(e_plus, energy, pending);
+                  known = _mm256_or_si256(_mm256_andnot_si256(improved, known), pending);
+                  e_minus = _mm256_blendv_epi8(e_minus, previous, improved);
+                  pending = d > lo ? improved : none;
+                  previous = energy;
+                }
+                known = _mm256_andnot_si256(improved, known);
+              });
+
+  const __m256i d_best = _mm256_and_si256(best, _mm256_set1_epi32(kDispMask));
+  const __m256i e_best = _mm256_srli_epi32(best, kDispBits);
+  const __m256i found = _mm256_xor_si256(_mm256_cmpeq_epi32(best, all), all);
+  // The fit also needs d + 1 within the lane's own range.
+  known =
+      _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_add_epi32(d_best, _mm256_set1_epi32(1)), d_max),
+                          _mm256_and_si256(known, found));
+  // subpixel(): d + 0.5 (e_minus - e_plus) / slope where slope = max(e_minus, e_plus) - e > 0,
+  // the same operations in the same order as its scalar form.
+  const __m256i slope = _mm256_sub_epi32(_mm256_max_epi32(e_minus, e_plus), e_best);
+  const __m256 d_float = _mm256_cvtepi32_ps(d_best);
+  const __m256 fitted = _mm256_add_ps(
+      d_float, _mm256_div_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f),
+                                           _mm256_cvtepi32_ps(_mm256_sub_epi32(e_minus, e_plus))),
+                             _mm256_cvtepi32_ps(slope)));
+  const __m256i fit = config.subpixel ? _mm256_cmpgt_epi32(slope, none) : none;
+  const __m256 value = _mm256_blendv_ps(d_float, fitted, _mm256_castsi256_ps(fit));
+  alignas(32) float value_pixels[8];
+  alignas(32) int known_pixels[8];
+  alignas(32) uint32_t best_pixels[8];
+  _mm256_store_ps(value_pixels, _mm256_permutevar8x32_ps(value, restore));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(known_pixels),
+                     _mm256_permutevar8x32_epi32(known, restore));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(best_pixels),
+                     _mm256_permutevar8x32_epi32(best, restore));
+  for (int j = 0; j < n; ++j)
+  {
+    out[j] =
+        known_pixels[j] ? value_pixels[j] : finish<kReferenceIsLeft>(c, u0 + j, best_pixels[j]);
+  }
 }
 #endif
 
@@ -407,7 +476,9 @@ void matchDenseImpl(const DescriptorImage& reference, const DescriptorImage& par
                     const std::vector<int>& penalty, int v_begin, int v_end, cv::Mat* disparity)
 {
   const int width = reference.width;
+#if defined(__AVX512BW__)
   std::vector<uint32_t> best(reference.stride);
+#endif
   std::vector<int16_t> merged;
 
   for (int v = v_begin; v < v_end; ++v)
@@ -424,7 +495,7 @@ void matchDenseImpl(const DescriptorImage& reference, const DescriptorImage& par
                        config.match_texture * kDescriptorBytes,
                        &merged};
     float* out = disparity->ptr<float>(v);
-#if defined(__AVX512BW__) || defined(__AVX2__)
+#if defined(__AVX512BW__)
     WindowEnergies window;
     for (int u0 = 0; u0 < width; u0 += kChunk)
     {
@@ -444,6 +515,11 @@ void matchDenseImpl(const DescriptorImage& reference, const DescriptorImage& par
           out[u] = finish<kReferenceIsLeft>(c, u, best[u]);
         }
       }
+    }
+#elif defined(__AVX2__)
+    for (int u0 = 0; u0 < width; u0 += kChunk)
+    {
+      matchChunk<kReferenceIsLeft>(c, u0, out + u0);
     }
 #else
     for (int u = 0; u < width; ++u)
