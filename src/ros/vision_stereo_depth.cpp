@@ -80,6 +80,7 @@ StereoDepthParams readStereoDepthParams(const ParamReader& params)
   params.read("ipol_fill_occlusions", &m.ipol_fill_occlusions);
   params.read("ipol_fill_border", &m.ipol_fill_border);
   params.read("fill_check_cost", &m.fill_check_cost);
+  params.read("band_extension_run_px", &m.band_extension_run_px);
   params.read("threads", &m.threads);
   const std::string why = vision::validate(m);
   if (!why.empty())

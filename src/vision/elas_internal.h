@@ -176,9 +176,18 @@ void rasterizePrior(const std::vector<SupportPoint>& points, const std::vector<T
 // Pixels given a disparity by the filling steps (not set in `matched`) keep it only when
 // their partner at that disparity (+-1) is in the image and looks alike: descriptor distance
 // <= max_cost. A filled pixel on a textureless surface passes; one whose partner shows something
-// else (a half-occlusion filled with the background, a hole filled across) does not.
+// else (a half-occlusion filled with the background, a hole filled across) does not. A pixel of
+// the left band, whose partner would lie left of the right image, keeps its disparity only when
+// it is the extension of the surface on its right: the first matched pixel right of it and the
+// band_run_px - 1 after it matched and within similarity_px of each other and of its value.
+struct FillCheck
+{
+  int max_cost = 0;
+  int band_run_px = 0;  // 0: the band stays invalid
+  double similarity_px = 1.0;
+};
 void checkFilledPixels(const DescriptorImage& left, const DescriptorImage& right,
-                       const cv::Mat& matched, int max_cost, cv::Mat* disparity);
+                       const cv::Mat& matched, const FillCheck& check, cv::Mat* disparity);
 
 // Sec. 3.2: candidate disparities per grid cell (sorted), from the support points of the cell
 // and its 8 neighbours.

@@ -115,6 +115,10 @@ std::string validate(const ElasConfig& c)
   {
     why << "fill_check_cost (" << c.fill_check_cost << ") must be in [0, 255]";
   }
+  else if (c.band_extension_run_px < 0)
+  {
+    why << "band_extension_run_px (" << c.band_extension_run_px << ") must be >= 0";
+  }
   else if (c.threads < 1 || c.threads > 64)
   {
     why << "threads (" << c.threads << ") must be in [1, 64]";
@@ -313,8 +317,11 @@ void ElasMatcher::match(const cv::Mat& left, const cv::Mat& right, cv::Mat* disp
   elas::interpolateGaps(fill, &disparity);
   if (config_.fill_check_cost > 0)
   {
-    elas::checkFilledPixels(m.left_descriptors, m.right_descriptors, m.matched,
-                            config_.fill_check_cost * elas::kDescriptorBytes, &disparity);
+    elas::FillCheck check;
+    check.max_cost = config_.fill_check_cost * elas::kDescriptorBytes;
+    check.band_run_px = config_.band_extension_run_px;
+    check.similarity_px = config_.speckle_sim_threshold_px;
+    elas::checkFilledPixels(m.left_descriptors, m.right_descriptors, m.matched, check, &disparity);
   }
   if (config_.filter_median)
   {

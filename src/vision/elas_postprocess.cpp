@@ -320,31 +320,70 @@ void adaptiveMean(const cv::Mat& image, double intensity_threshold, double disco
   }
 }
 
-void checkFilledPixels(const DescriptorImage& left, const DescriptorImage& right,
-                       const cv::Mat& matched, int max_cost, cv::Mat* disparity)
+namespace
 {
+// Whether the `run` pixels from u on are matched and on one surface (neighbours within
+// `similar` of the first) that also holds `value`.
+bool matchedRunAt(const float* d, const uint8_t* matched, int width, int u, int run, float similar,
+                  float value)
+{
+  if (u + run > width || std::abs(value - d[u]) > similar)
+  {
+    return false;
+  }
+  for (int k = 0; k < run; ++k)
+  {
+    if (!matched[u + k] || std::abs(d[u + k] - d[u]) > similar)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+void checkFilledPixels(const DescriptorImage& left, const DescriptorImage& right,
+                       const cv::Mat& matched, const FillCheck& check, cv::Mat* disparity)
+{
+  const int width = disparity->cols;
+  const float similar = static_cast<float>(check.similarity_px);
   for (int v = 0; v < disparity->rows; ++v)
   {
     float* d = disparity->ptr<float>(v);
     const uint8_t* m = matched.ptr<uint8_t>(v);
-    for (int u = 0; u < disparity->cols; ++u)
+    // Right to left, the first matched pixel right of u: the surface a band pixel continues.
+    int next_matched = width;
+    for (int u = width - 1; u >= 0; --u)
     {
-      if (m[u] || !isValidDisparity(d[u]))
+      if (m[u])
+      {
+        next_matched = u;
+        continue;
+      }
+      if (!isValidDisparity(d[u]))
       {
         continue;
       }
       const int di = static_cast<int>(d[u] + 0.5f);
-      // The partners at di - 1 .. di + 1 must be inside the right image.
+      // The partners at di - 1 .. di + 1 must be inside the right image, except in the left
+      // band, where a pixel continuing the matched surface on its right keeps its extension.
       if (u - di - 1 < 0 || u - di + 1 >= right.width)
       {
-        d[u] = kInvalidDisparity;
+        const bool extends =
+            check.band_run_px > 0 && u - di - 1 < 0 &&
+            matchedRunAt(d, m, width, next_matched, check.band_run_px, similar, d[u]);
+        if (!extends)
+        {
+          d[u] = kInvalidDisparity;
+        }
         continue;
       }
       const uint8_t* ref = left.at(u, v);
       const uint8_t* run = right.at(u - di - 1, v);
       int costs[3];
       descriptorDistances<false>(ref, run, 3, costs);
-      if (std::min({costs[0], costs[1], costs[2]}) > max_cost)
+      if (std::min({costs[0], costs[1], costs[2]}) > check.max_cost)
       {
         d[u] = kInvalidDisparity;
       }

@@ -56,8 +56,9 @@ inline bool isValidDisparity(float d)
 // supported ends, the background across depth edges, the border from its one end).
 // MIDDLEBURY keeps every filled pixel (100 % density, as benchmarks count a missing pixel as
 // wrong); ROBOTICS keeps a filled pixel only when the images agree with it (fill_check_cost):
-// half-occlusions, the left band without a partner and holes filled with the wrong surface
-// stay invalid, textureless surfaces between supported ends are kept.
+// half-occlusions and holes filled with the wrong surface stay invalid, textureless surfaces
+// between supported ends are kept, and the left band without a partner keeps only the
+// extension of a surface matched next to it (band_extension_run_px).
 enum class ElasPreset
 {
   kRobotics,
@@ -150,6 +151,12 @@ struct ElasConfig
   // pixel of the left band whose partner would lie outside the right image. Done before the
   // final filter.
   int fill_check_cost = 4;
+  // Left band of the check: a filled pixel whose partner would lie left of the right image
+  // (d > u, nothing to compare it with) keeps its disparity only when it extends the surface
+  // matched on its right: the first matched pixel right of it and the band_extension_run_px - 1
+  // after it matched, all within speckle_sim_threshold_px of each other and of the filled value
+  // (the row's interpolation copies that surface into the band). 0 leaves the band invalid.
+  int band_extension_run_px = 8;
 
   // --- execution ---
   // Threads of one match() call (bands of rows; the left and right images in parallel). The
