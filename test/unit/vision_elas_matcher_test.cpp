@@ -201,6 +201,27 @@ TEST(ElasMatcher, BlandPanelGetsItsDepthAndTheOcclusionStaysInvalid)
   EXPECT_LT(band.density, 0.2);
 }
 
+TEST(ElasMatcher, RoboticsPresetExtendsTheWallIntoTheLeftBand)
+{
+  // Given a textured wall at 2 m (disparity 22.7 px): its pixels left of u = 22.7 have their
+  // partner left of the right image, nothing to check them against
+  const SyntheticStereoPair pair = renderSyntheticPair(wallOnly(2.0, 0.0));
+  cv::Mat band(pair.left.size(), CV_8UC1, cv::Scalar(0));
+  band.colRange(0, 20).setTo(255);
+  // When matched with the robotics preset
+  ElasConfig config = ElasConfig::fromPreset(ElasPreset::kRobotics);
+  const DisparityErrors extended = evaluateDisparity(
+      ElasMatcher(config).match(pair.left, pair.right), pair.disparity_left, band);
+  // Then the band continues the wall matched on its right
+  EXPECT_GT(extended.density, 0.9);
+  EXPECT_LT(extended.bad1_estimated, 0.02);
+  // and without the extension it stays invalid
+  config.band_extension_run_px = 0;
+  const DisparityErrors unchecked = evaluateDisparity(
+      ElasMatcher(config).match(pair.left, pair.right), pair.disparity_left, band);
+  EXPECT_LT(unchecked.density, 0.1);
+}
+
 TEST(ElasMatcher, ThreadsGiveTheSameResult)
 {
   const SyntheticStereoPair pair =
@@ -276,6 +297,9 @@ TEST(ElasMatcher, InvalidConfigIsRefusedNamingTheField)
   config = ElasConfig();
   config.fill_check_cost = -1;
   EXPECT_NE(validate(config).find("fill_check_cost"), std::string::npos);
+  config = ElasConfig();
+  config.band_extension_run_px = -1;
+  EXPECT_NE(validate(config).find("band_extension_run_px"), std::string::npos);
   config = ElasConfig();
   config.threads = 0;
   EXPECT_NE(validate(config).find("threads"), std::string::npos);

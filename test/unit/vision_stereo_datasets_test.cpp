@@ -177,6 +177,83 @@ TEST(StereoDatasets, MotorcycleLoadsAndIsMatched)
   EXPECT_LT(e.bad2_estimated, 0.06);
 }
 
+// The scores of one preset on one pair, at the dataset's own search range.
+DisparityErrors scoreOf(const StereoDataset& data, ElasPreset preset)
+{
+  ElasConfig config = ElasConfig::fromPreset(preset);
+  config.disp_max_px = data.num_disparities - 1;
+  ElasMatcher matcher(config);
+  return evaluateDisparity(matcher.match(data.left, data.right), data.ground_truth);
+}
+
+// Regression bounds of the presets on the real pairs, over valid ground-truth pixels, set
+// about 1 point (density, bad-2) and 0.5 point (bad-2 of the estimated pixels) from the
+// figures measured when they were set (doc/stereo_depth.md); OpenCV's SGBM with the same
+// numDisparities gets density 86.5 / 88.2 % and bad-2 18.8 / 16.8 % on Motorcycle (full /
+// half), 72.0 / 72.7 % and 30.0 / 29.4 % on Aloe.
+struct Bounds
+{
+  int factor;
+  double min_density, max_bad2, max_bad2_estimated;
+};
+
+TEST(StereoDatasets, RoboticsPresetScoresOnMotorcycleHold)
+{
+  // measured: full 90.4 % / 13.5 % / 4.29 %, half 92.0 % / 11.4 % / 3.73 %
+  for (const Bounds& b : {Bounds{1, 0.89, 0.145, 0.048}, Bounds{2, 0.91, 0.125, 0.042}})
+  {
+    StereoDataset data;
+    std::string why;
+    if (!loadMotorcycle(skimageDataDirectory(), b.factor, &data, &why))
+    {
+      GTEST_SKIP() << why;
+    }
+    const DisparityErrors e = scoreOf(data, ElasPreset::kRobotics);
+    EXPECT_GT(e.density, b.min_density) << data.name;
+    EXPECT_LT(e.bad2, b.max_bad2) << data.name;
+    EXPECT_LT(e.bad2_estimated, b.max_bad2_estimated) << data.name;
+  }
+}
+
+TEST(StereoDatasets, RoboticsPresetScoresOnAloeHold)
+{
+  // measured: full 81.4 % / 20.8 % / 2.75 %, half 85.4 % / 15.8 % / 1.38 %
+  for (const Bounds& b : {Bounds{1, 0.80, 0.22, 0.032}, Bounds{2, 0.84, 0.17, 0.019}})
+  {
+    StereoDataset data;
+    std::string why;
+    if (!loadAloe(aloeDataDirectory(), b.factor, &data, &why))
+    {
+      GTEST_SKIP() << why;
+    }
+    const DisparityErrors e = scoreOf(data, ElasPreset::kRobotics);
+    EXPECT_GT(e.density, b.min_density) << data.name;
+    EXPECT_LT(e.bad2, b.max_bad2) << data.name;
+    EXPECT_LT(e.bad2_estimated, b.max_bad2_estimated) << data.name;
+  }
+}
+
+TEST(StereoDatasets, MiddleburyPresetScoresHold)
+{
+  // Every pixel filled; measured bad-2 7.6 % (Motorcycle) and 8.2 % (Aloe) at full size.
+  StereoDataset data;
+  std::string why;
+  if (!loadMotorcycle(skimageDataDirectory(), 1, &data, &why))
+  {
+    GTEST_SKIP() << why;
+  }
+  DisparityErrors e = scoreOf(data, ElasPreset::kMiddlebury);
+  EXPECT_EQ(e.density, 1.0);
+  EXPECT_LT(e.bad2, 0.086);
+  if (!loadAloe(aloeDataDirectory(), 1, &data, &why))
+  {
+    GTEST_SKIP() << why;
+  }
+  e = scoreOf(data, ElasPreset::kMiddlebury);
+  EXPECT_EQ(e.density, 1.0);
+  EXPECT_LT(e.bad2, 0.092);
+}
+
 }  // namespace
 }  // namespace vision
 }  // namespace surface_teleop
