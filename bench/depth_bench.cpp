@@ -15,6 +15,7 @@
 // where a partner may lie outside the right image (SGBM and BM leave that band empty).
 // Run by `scripts/run bench depth`; `bench_depth --help` for the options.
 #include "depth_bench_elas.h"
+#include "depth_bench_map.h"
 
 #include "surface_teleop/sim/stereo_renderer.h"
 #include "surface_teleop/vision/disparity_metrics.h"
@@ -699,6 +700,15 @@ int main(int argc, char** argv)
     (void)real;
     printTargets(checks);
     runBeforeAfter(sets, options.repeats);
+    if (!options.real_only)
+    {
+      ElasConfig band_invalid = ElasConfig::fromPreset(ElasPreset::kRobotics);
+      band_invalid.band_extension_run_px = 0;
+      depth_bench::printWagonMapCompleteness(
+          SURFACE_TELEOP_SOURCE_DIR, {{"robotics before issue 12", roboticsBeforeIssue12()},
+                                      {"robotics, left band invalid", band_invalid},
+                                      {"robotics", ElasConfig::fromPreset(ElasPreset::kRobotics)}});
+    }
     runThreadScaling(sets, options.repeats);
   }
   catch (const std::exception& e)

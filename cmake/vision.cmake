@@ -78,10 +78,12 @@ target_compile_definitions(bench_depth_elas_default
                            PRIVATE DEPTH_BENCH_ELAS_BUILD=defaultElasBuild
                                    DEPTH_BENCH_ELAS_FLAGS="${SURFACE_TELEOP_VISION_ARCH_TEXT}")
 surface_teleop_benchmark(depth
-  SOURCES bench/depth_bench.cpp
+  SOURCES bench/depth_bench.cpp bench/depth_bench_map.cpp
   LIBS bench_depth_elas_default surface_teleop_vision_elas_native surface_teleop_vision
-       surface_teleop_vision_datasets surface_teleop_sim opencv_calib3d opencv_imgcodecs)
-# It also measures on frames of the simulator's warehouse (config/scenes/warehouse.yaml).
+       surface_teleop_vision_datasets surface_teleop_sim surface_teleop_mapping_testing
+       opencv_calib3d opencv_imgcodecs)
+# It also measures on frames of the simulator's warehouse (config/scenes/warehouse.yaml), and
+# the mapper's TSDF (mapping area) on a pass along the wagon.
 target_compile_definitions(bench_depth PRIVATE SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The stereo_depth node and its ROS glue (message_filters synchronises the pair).
