@@ -52,6 +52,13 @@ std::vector<int> priorPenalty(const ElasConfig& config)
   return penalty;
 }
 
+// Sorted grid candidates of one chunk of pixels.
+struct CandidateSpan
+{
+  const int16_t* begin = nullptr;
+  const int16_t* end = nullptr;
+};
+
 struct RowContext
 {
   const DescriptorImage* reference;
@@ -64,7 +71,7 @@ struct RowContext
   const int* cell_offsets;
   int v;
   int min_texture;
-  std::vector<int16_t>* merged;  // scratch of the vector path
+  const CandidateSpan* chunk_spans;  // the vector paths' grid candidates per chunk of the row
 };
 
 template <bool kReferenceIsLeft>
@@ -156,14 +163,63 @@ struct WindowEnergies
   alignas(64) int energy[kMaxWindow][16];
 };
 
-// The candidate loop shared by the vector kernels, for a chunk of n pixels from u0 whose
-// windows span [lo, hi]: every window disparity (accepted by a lane within its sradius only,
-// unless the grid also proposes it), then the other candidates of the chunk's one or two grid
-// cells, merged without repeats (neighbouring cells share most of theirs).
+#if defined(__AVX512BW__) || defined(__AVX2__)
+// The grid candidates of each chunk of `chunk` pixels along a row of grid cells: its cell's,
+// or the union of its first and last cells' when it straddles two (neighbouring cells share
+// most of theirs). The same for every pixel row of the cell row, so built once per cell row.
+void buildChunkCandidates(const CandidateGrid& grid, int cell_row, int width, int chunk,
+                          std::vector<int16_t>* merged, std::vector<CandidateSpan>* spans)
+{
+  const int* offsets = &grid.offsets[cell_row * grid.cols];
+  const int16_t* data = grid.disparities.data();
+  const int chunks = (width + chunk - 1) / chunk;
+  auto cells_of = [&](int k, int* first, int* last)
+  {
+    const int u0 = k * chunk;
+    *first = u0 / grid.cell_px;
+    *last = (std::min(width, u0 + chunk) - 1) / grid.cell_px;
+  };
+  // The merged lists' storage is sized first: it must not move once pointed into.
+  size_t total = 0;
+  for (int k = 0; k < chunks; ++k)
+  {
+    int first, last;
+    cells_of(k, &first, &last);
+    if (first != last)
+    {
+      total += (offsets[first + 1] - offsets[first]) + (offsets[last + 1] - offsets[last]);
+    }
+  }
+  merged->resize(total);
+  spans->resize(chunks);
+  int16_t* out = merged->data();
+  for (int k = 0; k < chunks; ++k)
+  {
+    int first, last;
+    cells_of(k, &first, &last);
+    CandidateSpan& span = (*spans)[k];
+    span.begin = data + offsets[first];
+    span.end = data + offsets[first + 1];
+    if (first != last)
+    {
+      int16_t* end =
+          std::set_union(span.begin, span.end, data + offsets[last], data + offsets[last + 1], out);
+      span.begin = out;
+      span.end = end;
+      out = end;
+    }
+  }
+}
+
+#endif
+
+// The candidate loop shared by the vector kernels, for a chunk whose windows span [lo, hi] and
+// whose grid candidates are `span`: every window disparity (accepted by a lane within its
+// sradius only, unless the grid also proposes it), then the other grid candidates.
 // evaluate(d, window_only, energy_out or nullptr).
 template <typename Evaluate>
-void searchChunk(const RowContext& c, int u0, int n, int lo, int hi, WindowEnergies* window,
-                 Evaluate&& evaluate)
+void searchChunk(const RowContext& c, const CandidateSpan& span, int lo, int hi,
+                 WindowEnergies* window, Evaluate&& evaluate)
 {
   const bool store_window = window && hi - lo + 1 <= WindowEnergies::kMaxWindow;
   if (window)
@@ -171,20 +227,8 @@ void searchChunk(const RowContext& c, int u0, int n, int lo, int hi, WindowEnerg
     window->lo = lo;
     window->hi = store_window ? hi : lo - 1;
   }
-  const int cell_first = u0 / c.grid->cell_px;
-  const int cell_last = (u0 + n - 1) / c.grid->cell_px;
-  const int16_t* first = c.grid->disparities.data() + c.cell_offsets[cell_first];
-  const int16_t* first_end = c.grid->disparities.data() + c.cell_offsets[cell_first + 1];
-  const int16_t* last = c.grid->disparities.data() + c.cell_offsets[cell_last];
-  const int16_t* last_end = c.grid->disparities.data() + c.cell_offsets[cell_last + 1];
-  const int16_t* candidates = first;
-  const int16_t* candidates_end = first_end;
-  if (cell_last != cell_first)
-  {
-    c.merged->resize((first_end - first) + (last_end - last));
-    candidates = c.merged->data();
-    candidates_end = std::set_union(first, first_end, last, last_end, c.merged->data());
-  }
+  const int16_t* candidates = span.begin;
+  const int16_t* candidates_end = span.end;
   const int16_t* on_grid = std::lower_bound(candidates, candidates_end, static_cast<int16_t>(lo));
   for (int d = lo; d <= hi; ++d)
   {
@@ -259,7 +303,7 @@ void bestOfChunk(const RowContext& c, int u0, uint32_t* best_out, WindowEnergies
   const __m512i penalty = _mm512_loadu_si512(c.penalty);
   const __m512i radius = _mm512_set1_epi32(config.sradius_px);
   __m512i best = _mm512_set1_epi32(-1);
-  searchChunk(c, u0, n, lo, hi, window,
+  searchChunk(c, c.chunk_spans[u0 / kChunk], lo, hi, window,
               [&](int d, bool window_only, int* energy_out)
               {
                 const uint8_t* p =
@@ -390,7 +434,7 @@ void matchChunk(const RowContext& c, int u0, float* out)
   __m256i known = none;
   __m256i pending = none;
   __m256i previous = none;
-  searchChunk(c, u0, n, lo, hi, nullptr,
+  searchChunk(c, c.chunk_spans[u0 / kChunk], lo, hi, nullptr,
               [&](int d, bool window_only, int*)
               {
                 const uint8_t* p =
@@ -479,21 +523,33 @@ void matchDenseImpl(const DescriptorImage& reference, const DescriptorImage& par
 #if defined(__AVX512BW__)
   std::vector<uint32_t> best(reference.stride);
 #endif
+#if defined(__AVX512BW__) || defined(__AVX2__)
   std::vector<int16_t> merged;
+  std::vector<CandidateSpan> spans;
+  int cell_row = -1;
+#endif
 
   for (int v = v_begin; v < v_end; ++v)
   {
-    const RowContext c{&reference,
-                       &partner,
-                       &grid,
-                       &config,
-                       penalty.data(),
-                       prior.ptr<float>(v),
-                       reference.texture.ptr<uint16_t>(v),
-                       &grid.offsets[(v / grid.cell_px) * grid.cols],
-                       v,
-                       config.match_texture * kDescriptorBytes,
-                       &merged};
+#if defined(__AVX512BW__) || defined(__AVX2__)
+    if (v / grid.cell_px != cell_row)
+    {
+      cell_row = v / grid.cell_px;
+      buildChunkCandidates(grid, cell_row, width, kChunk, &merged, &spans);
+    }
+#endif
+    const RowContext c
+    {
+      &reference, &partner, &grid, &config, penalty.data(), prior.ptr<float>(v),
+          reference.texture.ptr<uint16_t>(v), &grid.offsets[(v / grid.cell_px) * grid.cols], v,
+          config.match_texture *kDescriptorBytes,
+#if defined(__AVX512BW__) || defined(__AVX2__)
+          spans.data()
+    };
+#else
+          nullptr
+    };
+#endif
     float* out = disparity->ptr<float>(v);
 #if defined(__AVX512BW__)
     WindowEnergies window;
@@ -522,10 +578,10 @@ void matchDenseImpl(const DescriptorImage& reference, const DescriptorImage& par
       matchChunk<kReferenceIsLeft>(c, u0, out + u0);
     }
 #else
-    for (int u = 0; u < width; ++u)
-    {
-      out[u] = finish<kReferenceIsLeft>(c, u, bestOfPixel<kReferenceIsLeft>(c, u));
-    }
+      for (int u = 0; u < width; ++u)
+      {
+        out[u] = finish<kReferenceIsLeft>(c, u, bestOfPixel<kReferenceIsLeft>(c, u));
+      }
 #endif
   }
 }
