@@ -147,9 +147,9 @@ struct ElasConfig
   // keeps it only when its partner in the right image at that disparity (+-1 px) is inside the
   // image and the two descriptors differ by at most fill_check_cost per byte (descriptor
   // units: Sobel / 2); 0 keeps every filled pixel. A textureless surface passes (any partner
-  // looks alike), a half-occlusion or a hole filled with the wrong surface does not, nor a
-  // pixel of the left band whose partner would lie outside the right image. Done before the
-  // final filter.
+  // looks alike), a half-occlusion or a hole filled with the wrong surface does not; a pixel
+  // of the left band whose partner would lie outside the right image passes only as
+  // band_extension_run_px says. Done before the final filter.
   int fill_check_cost = 4;
   // Left band of the check: a filled pixel whose partner would lie left of the right image
   // (d > u, nothing to compare it with) keeps its disparity only when it extends the surface
