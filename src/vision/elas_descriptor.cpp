@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <array>
 
 namespace surface_teleop
@@ -81,6 +82,42 @@ inline void transpose16x16(const __m128i in[16], __m128i out[16])
 }
 #endif
 
+// Sobel / 2 around 128 of the padded image, horizontal (planes[0]) and vertical (planes[1]),
+// saturated, in one pass: what cv::Sobel (3x3, CV_16S) then convertTo(CV_8U, 0.5, 128) give,
+// rounding half to even as they do, without their two 16-bit images. Only the pixels whose
+// 3x3 neighbourhood lies inside `padded` are computed: the descriptor taps read no others.
+void sobelPlanes(const cv::Mat& padded, cv::Mat planes[2])
+{
+  const int rows = padded.rows;
+  const int cols = padded.cols;
+  planes[0].create(rows, cols, CV_8U);
+  planes[1].create(rows, cols, CV_8U);
+  auto to_byte = [](int response)
+  {
+    const int twice = response + 256;  // 2 (response / 2 + 128)
+    const int half = twice >> 1;       // floor
+    const int rounded = half + (twice & half & 1);
+    return static_cast<uint8_t>(std::clamp(rounded, 0, 255));
+  };
+  for (int r = 1; r + 1 < rows; ++r)
+  {
+    const uint8_t* __restrict above = padded.ptr<uint8_t>(r - 1);
+    const uint8_t* __restrict row = padded.ptr<uint8_t>(r);
+    const uint8_t* __restrict below = padded.ptr<uint8_t>(r + 1);
+    uint8_t* __restrict horizontal = planes[0].ptr<uint8_t>(r);
+    uint8_t* __restrict vertical = planes[1].ptr<uint8_t>(r);
+    for (int c = 1; c + 1 < cols; ++c)
+    {
+      const int dx = (above[c + 1] - above[c - 1]) + 2 * (row[c + 1] - row[c - 1]) +
+                     (below[c + 1] - below[c - 1]);
+      const int dy = (below[c - 1] + 2 * below[c] + below[c + 1]) -
+                     (above[c - 1] + 2 * above[c] + above[c + 1]);
+      horizontal[c] = to_byte(dx);
+      vertical[c] = to_byte(dy);
+    }
+  }
+}
+
 }  // namespace
 
 void computeDescriptors(const cv::Mat& image, int pad_px, Workspace* ws, DescriptorImage* out)
@@ -105,12 +142,8 @@ void computeDescriptors(const cv::Mat& image, int pad_px, Workspace* ws, Descrip
   // carry no more matching information than moderate ones.
   cv::Mat& padded = ws->padded;
   cv::copyMakeBorder(image, padded, kPad, kPad, kPad, kPad + stride - width, cv::BORDER_REPLICATE);
-  cv::Mat& sobel = ws->sobel;
   cv::Mat* planes = ws->planes;
-  cv::Sobel(padded, sobel, CV_16S, 1, 0, 3);
-  sobel.convertTo(planes[0], CV_8U, 0.5, 128.0);
-  cv::Sobel(padded, sobel, CV_16S, 0, 1, 3);
-  sobel.convertTo(planes[1], CV_8U, 0.5, 128.0);
+  sobelPlanes(padded, planes);
 
   for (int v = 0; v < height; ++v)
   {

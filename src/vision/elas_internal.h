@@ -60,7 +60,6 @@ struct DescriptorImage
 struct Workspace
 {
   cv::Mat padded;
-  cv::Mat sobel;
   cv::Mat planes[2];
   std::vector<int> labels;
   std::vector<int> sizes;
