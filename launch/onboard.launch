@@ -24,6 +24,7 @@
   <arg name="detector" default="false"
        doc="cylinder_detector on stereo_depth's cloud: proposes the surface before take-off"/>
   <arg name="detector_config" default="$(find surface_teleop)/config/cylinder_detector.yaml"/>
+  <arg name="detector_mode" default="cylinder" doc="cylinder: the faced pillar | plane: the facade ahead"/>
   <arg name="scene_file" default="$(find surface_teleop)/config/scenes/warehouse.yaml"
        doc="sim: what the camera sees (doc/scenes.md)"/>
   <arg name="mapping" default="true"
@@ -73,6 +74,7 @@
   <node if="$(eval str(perception).lower() == 'true' and str(detector).lower() == 'true')" pkg="surface_teleop" type="cylinder_detector"
         name="cylinder_detector" output="screen">
     <rosparam command="load" file="$(arg detector_config)"/>
+    <param name="mode" value="$(arg detector_mode)"/>
     <!-- Accept signs its set_surface with key 3 (doc/command_link.md). -->
     <param name="auth/enabled" value="$(arg auth)"/>
     <param name="auth/key_file" value="$(arg key_file)"/>

@@ -21,6 +21,10 @@
   <arg name="detect" default="$(eval scenario == 'cylinder' and str(perception).lower() == 'true')"
        doc="start on the ground: the scripted operator accepts cylinder_detector's candidate before
             take-off (needs perception); false: fly surface_file as given"/>
+  <arg name="detect_type" default="$(eval 'plane' if scenario == 'plane' else 'cylinder')"
+       doc="with detect: what the detector looks for and the operator accepts: cylinder (the faced
+            pillar) | plane (the facade ahead; from the plane mission's take-off pose the
+            mezzanine's front comes out 16 cm too deep, doc/cylinder_detector.md)"/>
   <arg name="mapping" default="true" doc="tsdf_mapper (needs perception); its map is saved to
        output_dir after the segments"/>
   <arg name="joystick" default="true" doc="with scenario:=none, start ground_station_joystick"/>
@@ -51,6 +55,7 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="perception" value="$(arg perception)"/>
     <arg name="detector" value="$(arg detect)"/>
+    <arg name="detector_mode" value="$(arg detect_type)"/>
     <arg name="mapping" value="$(arg mapping)"/>
     <arg name="map_directory" value="$(arg output_dir)"/>
     <arg name="initial_pose_file" value="$(arg initial_pose_file)"/>
@@ -63,6 +68,7 @@
     <rosparam command="load" file="$(arg scenario_file)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
     <param name="detect_surface" value="$(arg detect)"/>
+    <param name="detect_type" value="$(arg detect_type)"/>
     <param name="save_map" value="$(eval output_dir != '' and str(mapping).lower() == 'true' and str(perception).lower() == 'true')"/>
     <param name="auth/enabled" value="$(arg auth)"/>
     <param name="auth/key_file" value="$(arg key_file)"/>

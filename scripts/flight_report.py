@@ -159,6 +159,39 @@ def cylinder_distance(x, y, z, surface):
     return np.hypot(rho - surface["radius"], cylinder_bounds_excess(z, surface))
 
 
+def plane_frame(surface):
+    """A virtual plane's centre, in-plane axes and normal u1 x u2 (doc/surfaces.md)."""
+    point = np.asarray(surface["point"], float)
+    u1 = np.asarray(surface["u1"], float)
+    u2 = np.asarray(surface["u2"], float)
+    u1, u2 = u1 / np.linalg.norm(u1), u2 / np.linalg.norm(u2)
+    normal = np.cross(u1, u2)
+    return point, u1, u2, normal / np.linalg.norm(normal)
+
+
+def plane_bounds_excess(x, y, z, surface):
+    """How far beyond a virtual plane's rectangle, in its plane (0 inside)."""
+    point, u1, u2, _ = plane_frame(surface)
+    rel = np.stack([x, y, z], axis=1) - point
+    e1 = np.maximum(0.0, np.abs(rel @ u1) - surface["width1"] / 2.0)
+    e2 = np.maximum(0.0, np.abs(rel @ u2) - surface["width2"] / 2.0)
+    return np.hypot(e1, e2)
+
+
+def plane_distance(x, y, z, surface):
+    """Distance to a virtual plane: along its normal, and beyond its rectangle."""
+    point, _, _, normal = plane_frame(surface)
+    across = (np.stack([x, y, z], axis=1) - point) @ normal
+    return np.hypot(across, plane_bounds_excess(x, y, z, surface))
+
+
+def surface_distance(x, y, z, surface):
+    """The distance to an accepted surface (a cylinder or a plane: what the detector proposes)."""
+    if surface["type"] == "cylinder":
+        return cylinder_distance(x, y, z, surface), cylinder_bounds_excess(z, surface)
+    return plane_distance(x, y, z, surface), plane_bounds_excess(x, y, z, surface)
+
+
 def map_accuracy_tool():
     from catkin.find_in_workspaces import find_in_workspaces
     found = find_in_workspaces(search_dirs=["libexec"], project="surface_teleop", path="map_accuracy",
@@ -199,11 +232,35 @@ def structure_and_map(run_dir, timeline, scene, origin, structure="pillar"):
     return result
 
 
+def facade_detection_metrics(detection, planned):
+    """The accepted facade against the surface planned around the true structure (the
+    evaluator's surface): the offset along its normal and the angle between the normals."""
+    c = detection["candidate"]
+    accepted = detection["accepted_surface"]
+    point, _, _, normal = plane_frame(planned)
+    a_point, _, _, a_normal = plane_frame(accepted)
+    return {
+        "type": "plane",
+        # > 0: the accepted plane is farther from the structure than the planned one.
+        "offset_error_m": float((a_point - point) @ normal),
+        "angle_error_deg": float(math.degrees(math.acos(min(1.0, abs(float(a_normal @ normal)))))),
+        "seen_width_m": c.get("width_m", 0.0),
+        "seen_height_m": c.get("plane_height_m", 0.0),
+        "inlier_share": c["inlier_share"],
+        "rms_residual_m": c["rms_residual_m"],
+        "status": c["status"],
+        "rejected_before": len(detection.get("rejected", [])),
+        "accepted_surface": accepted,
+        "detect_phase_s": float(detection["candidate_seen"] - detection["detect_start"]),
+    }
+
+
 def detection_metrics(detection, truth):
     """The accepted candidate against the structure's truth, as the operator would want it."""
     c = detection["candidate"]
     axis = truth["structure_truth"]["axis_m"]
     out = {
+        "type": "cylinder",
         "axis_error_m": float(math.hypot(c["axis_point"][0] - axis[0], c["axis_point"][1] - axis[1])),
         "axis_error_xy_m": [c["axis_point"][0] - axis[0], c["axis_point"][1] - axis[1]],
         "radius_m": c["radius_m"],
@@ -285,7 +342,7 @@ def plot_mesh(run_dir, ply, title, metrics, max_triangles=60000):
     ax2.scatter(standing[:, 0], standing[:, 1], c=standing[:, 2], s=0.3, cmap="viridis", vmin=0.0,
                 vmax=8.0)
     det = metrics.get("detection")
-    if det:
+    if det and det["type"] == "cylinder":
         # The true square section (the warehouse pillar is axis-aligned) and the accepted circle.
         half = det["true_radius_m"] / math.sqrt(2.0)
         ax2.plot([-half, half, half, -half, -half], [-half, -half, half, half, -half], "k", lw=0.8,
@@ -310,7 +367,21 @@ def plot_mesh(run_dir, ply, title, metrics, max_triangles=60000):
 def ground_start_markdown(metrics):
     lines = []
     det = metrics.get("detection")
-    if det:
+    if det and det["type"] == "plane":
+        s = det["accepted_surface"]
+        lines += ["### Detection before take-off", "",
+                  "The scripted operator accepted the cylinder_detector's facade candidate through "
+                  "the detector's ~accept (the panel's Accept): \"%s\"." % det["status"], "",
+                  "| detection | this run |", "|---|---|",
+                  "| plane offset along the normal (vs the plane planned around the true structure) | %+.1f cm |"
+                  % (100 * det["offset_error_m"]),
+                  "| angle between the normals | %.2f deg |" % det["angle_error_deg"],
+                  "| facade seen | %.1f m x %.1f m |" % (det["seen_width_m"], det["seen_height_m"]),
+                  "| fit | %.0f %% inliers, RMS %.1f cm |" % (100 * det["inlier_share"], 100 * det["rms_residual_m"]),
+                  "| detect phase (operator start to candidate, sim) | %.2f s |" % det["detect_phase_s"],
+                  "| accepted surface | plane %.1f m x %.1f m, centre (%.3f, %.3f, %.2f) |"
+                  % (s["width1"], s["width2"], s["point"][0], s["point"][1], s["point"][2]), ""]
+    elif det:
         s = det["accepted_surface"]
         lines += ["### Detection before take-off", "",
                   "The scripted operator accepted the cylinder_detector's candidate through the "
@@ -327,11 +398,12 @@ def ground_start_markdown(metrics):
                   "| detect phase (operator start to candidate, sim) | %.2f s |" % det["detect_phase_s"],
                   "| accepted surface | cylinder r %.3f m, h %.1f m, axis (%.3f, %.3f) from z %.2f m |"
                   % (s["radius"], s["height"], s["point"][0], s["point"][1], s["point"][2]), ""]
+    if det:
         a = metrics.get("distance_to_accepted_surface")
         if a:
             lines += ["The MAV flew the accepted surface, placed where the estimator saw the "
-                      "pillar. The indicators above are the distance to the virtual cylinder "
-                      "around the true pillar (detection and localization errors included). The "
+                      "structure. The indicators above are the distance to the surface planned "
+                      "around the true structure (detection and localization errors included). The "
                       "true position's distance to the accepted surface: %.1f %% of time under "
                       "5 cm, %.1f %% under 10 cm, max %.1f cm; the controller's, from its estimate: "
                       "%.1f %%, %.1f %%, max %.1f cm."
@@ -365,14 +437,13 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
     d = data["distance_true"][sel]
     detection = load_detection(run_dir)
     accepted_d = accepted_outside = None
-    if detection and detection["accepted_surface"].get("type") == "cylinder":
-        # The MAV flies the accepted surface, placed where the estimator saw the pillar: the
-        # paper's indicators stay the evaluator's distance to the virtual cylinder around the
-        # true pillar (detection and localization errors included); the true position's
+    if detection and detection["accepted_surface"].get("type") in ("cylinder", "plane"):
+        # The MAV flies the accepted surface, placed where the estimator saw the structure: the
+        # paper's indicators stay the evaluator's distance to the surface planned around the
+        # true structure (detection and localization errors included); the true position's
         # distance to the accepted surface is kept beside.
-        accepted = detection["accepted_surface"]
-        accepted_d = cylinder_distance(data["x"][sel], data["y"][sel], data["z"][sel], accepted)
-        accepted_outside = cylinder_bounds_excess(data["z"][sel], accepted)
+        accepted_d, accepted_outside = surface_distance(data["x"][sel], data["y"][sel],
+                                                        data["z"][sel], detection["accepted_surface"])
     v_ref_h = np.stack([data["v_des_x"][sel], data["v_des_y"][sel]], axis=1)
     v_h = np.stack([data["vx"][sel], data["vy"][sel]], axis=1)
     horizontal_error = np.linalg.norm(v_ref_h - v_h, axis=1)
@@ -443,9 +514,12 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
     if accepted_d is not None:
         metrics["distance_to_accepted_surface"] = dict(distance_shares(accepted_d, w),
                                                        max_outside_bounds_m=float(accepted_outside.max()))
+    facade = detection is not None and detection["accepted_surface"].get("type") == "plane"
     if detection or saved_mesh(run_dir, timeline):
         truth = structure_and_map(run_dir, timeline, scene, scenario)
-        if detection:
+        if facade:
+            metrics["detection"] = facade_detection_metrics(detection, surface)
+        elif detection:
             metrics["detection"] = detection_metrics(detection, truth)
         if "rms_m" in truth:
             metrics["map"] = {k: truth[k] for k in ("vertices", "rms_m", "within_5cm", "views",
@@ -487,7 +561,7 @@ def plot(run_dir, metrics, title):
     axes[0].plot(t, 100 * data["distance_true"][sel], "k", lw=0.8, label="distance (truth)")
     if "distance_to_accepted_surface" in metrics:
         accepted = load_detection(run_dir)["accepted_surface"]
-        axes[0].plot(t, 100 * cylinder_distance(data["x"][sel], data["y"][sel], data["z"][sel], accepted),
+        axes[0].plot(t, 100 * surface_distance(data["x"][sel], data["y"][sel], data["z"][sel], accepted)[0],
                      color="tab:brown", lw=0.6, alpha=0.8, label="to the accepted surface (truth)")
     if "_localization" in metrics:
         axes[0].plot(t, 100 * np.abs(data["distance_estimated"][sel]), color="tab:purple", lw=0.6,

@@ -575,6 +575,10 @@ std::string validate(const StructureDetector::Config& c)
     return "min_facade_width_m and min_facade_height_m must be > 0";
   if (!(c.max_facade_angle_deg > 0.0 && c.max_facade_angle_deg <= 90.0))
     return "max_facade_angle_deg must be in (0, 90]";
+  if (!positive(c.facade_layer_search_m))
+    return "facade_layer_search_m must be > 0";
+  if (!(c.facade_front_layer_share > 0.0 && c.facade_front_layer_share <= 1.0))
+    return "facade_front_layer_share must be in (0, 1]";
   return "";
 }
 
@@ -675,6 +679,49 @@ DetectionResult StructureDetector::detectPillar(const pcl::PointCloud<pcl::Point
   return result;
 }
 
+// The facade is the face nearest the sensor: what the MAV would meet first. A structure made
+// of layers (a mezzanine's edge with the racks and goods a metre behind it) gives one vertical
+// plane to RANSAC at the coarse tolerance of the range, placed between the layers. Along the
+// fitted normal, the points' distances from the sensor are histogrammed in bins of band_m / 3
+// (smoothed over three: band_m wide); the nearest bin with at least `min_share` of the fullest
+// one starts the front layer, whose local maximum and the median of its points within `band_m`
+// give the plane's offset (along n).
+double frontLayerOffset(const Cloud& points, const Eigen::Vector2d& n, const Eigen::Vector2d& towards,
+                        const Eigen::Vector2d& sensor, double band_m, double min_share)
+{
+  const double sensor_offset = sensor.dot(n);
+  const double sign = towards.dot(n) >= 0.0 ? 1.0 : -1.0;  // range = sign * (sensor_offset - p.n)
+  std::vector<double> ranges;
+  ranges.reserve(points.size());
+  for (const auto& p : points)
+    ranges.push_back(sign * (sensor_offset - Eigen::Vector2d(p.x, p.y).dot(n)));
+  const double lo = *std::min_element(ranges.begin(), ranges.end());
+  const double hi = *std::max_element(ranges.begin(), ranges.end());
+  const double bin_m = band_m / 3.0;
+  const auto bins = static_cast<std::size_t>(std::floor((hi - lo) / bin_m)) + 1;
+  std::vector<double> counts(bins, 0.0);
+  for (double r : ranges)
+    counts[static_cast<std::size_t>((r - lo) / bin_m)] += 1.0;
+  // Smoothed over three bins: a layer's noise spreads it over band_m.
+  std::vector<double> smooth(bins, 0.0);
+  for (std::size_t i = 0; i < bins; ++i)
+    smooth[i] = counts[i] + (i > 0 ? counts[i - 1] : 0.0) + (i + 1 < bins ? counts[i + 1] : 0.0);
+  const double peak = *std::max_element(smooth.begin(), smooth.end());
+  std::size_t front = 0;
+  while (front < bins && smooth[front] < min_share * peak)
+    ++front;
+  while (front + 1 < bins && smooth[front + 1] > smooth[front])
+    ++front;
+  const double front_range = lo + (static_cast<double>(front) + 0.5) * bin_m;
+  std::vector<double> layer;
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    if (std::abs(ranges[i] - front_range) <= 0.5 * band_m)
+      layer.push_back(Eigen::Vector2d(points[i].x, points[i].y).dot(n));
+  }
+  return layer.empty() ? sensor_offset - sign * front_range : median(layer);
+}
+
 DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::PointXYZ>& cloud_M,
                                                 const Eigen::Vector3d& sensor_M,
                                                 const Eigen::Vector3d& forward_M) const
@@ -694,7 +741,16 @@ DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::Point
   const Tolerance tolerance = toleranceAt(ranges.empty() ? 0.0 : median(ranges), c);
   const double plane_threshold_m = std::max(c.facade_distance_m, tolerance.inlier_m);
 
-  Cloud::Ptr remaining(new Cloud(*prepared.structure));
+  // Without a floor found (a facade filling the view hides it), the take-off floor's prior
+  // bounds the structure from below: the false matches of the near floor lie under it.
+  Cloud::Ptr structure(new Cloud);
+  const double keep_above = prepared.floor_found ? -1e300 : c.floor_prior_z_m + c.floor_clearance_m;
+  for (const auto& p : *prepared.structure)
+  {
+    if (p.z > keep_above)
+      structure->push_back(p);
+  }
+  Cloud::Ptr remaining(new Cloud(*structure));
   std::optional<FacadeFit> best;
   for (int attempt = 0; attempt < 3 && remaining->size() >= 3; ++attempt)
   {
@@ -714,19 +770,43 @@ DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::Point
         inliers.indices.size() < static_cast<std::size_t>(c.min_cluster_points))
       break;
 
-    Cloud::Ptr plane_points(new Cloud);
+    Cloud::Ptr ransac_points(new Cloud);
     Cloud::Ptr rest(new Cloud);
     std::vector<bool> is_inlier(remaining->size(), false);
     for (int i : inliers.indices)
       is_inlier[i] = true;
     for (std::size_t i = 0; i < remaining->size(); ++i)
-      (is_inlier[i] ? plane_points : rest)->push_back((*remaining)[i]);
+      (is_inlier[i] ? ransac_points : rest)->push_back((*remaining)[i]);
     remaining = rest;
 
     Eigen::Vector2d n(model.values[0], model.values[1]);
     if (n.norm() < 1e-6)
       continue;
     n.normalize();
+    // The front layer: of the structure within 1.5 m of the RANSAC plane, along its normal.
+    std::vector<double> ransac_depth;
+    for (const auto& p : *ransac_points)
+      ransac_depth.push_back(Eigen::Vector2d(p.x, p.y).dot(n));
+    const double ransac_offset = median(ransac_depth);
+    const Eigen::Vector2d sensor_xy(sensor_M.x(), sensor_M.y());
+    const Eigen::Vector2d towards_sensor =
+        sensor_xy.dot(n) - ransac_offset >= 0.0 ? n : Eigen::Vector2d(-n);
+    Cloud near_plane;
+    for (const auto& p : *structure)
+    {
+      if (std::abs(Eigen::Vector2d(p.x, p.y).dot(n) - ransac_offset) <= c.facade_layer_search_m)
+        near_plane.push_back(p);
+    }
+    if (near_plane.empty())
+      continue;
+    const double front_offset = frontLayerOffset(near_plane, n, towards_sensor, sensor_xy,
+                                                 plane_threshold_m, c.facade_front_layer_share);
+    Cloud::Ptr plane_points(new Cloud);
+    for (const auto& p : near_plane)
+    {
+      if (std::abs(Eigen::Vector2d(p.x, p.y).dot(n) - front_offset) <= plane_threshold_m)
+        plane_points->push_back(p);
+    }
     // The plane's largest connected piece: coplanar objects elsewhere are not the facade.
     const auto pieces = clustersOf(plane_points, 2.0 * c.cluster_tolerance_m, c.min_cluster_points);
     if (pieces.empty())
@@ -734,16 +814,15 @@ DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::Point
     const auto& piece = *std::max_element(pieces.begin(), pieces.end(),
                                           [](const pcl::PointIndices& x, const pcl::PointIndices& y)
                                           { return x.indices.size() < y.indices.size(); });
-    std::vector<double> depth, along, up;
+    std::vector<double> along, up;
     const Eigen::Vector2d u1(-n.y(), n.x());
     for (int i : piece.indices)
     {
       const auto& p = (*plane_points)[i];
-      depth.push_back(Eigen::Vector2d(p.x, p.y).dot(n));
       along.push_back(Eigen::Vector2d(p.x, p.y).dot(u1));
       up.push_back(p.z);
     }
-    const double offset = median(depth);
+    const double offset = front_offset;
     const double sensor_side = Eigen::Vector2d(sensor_M.x(), sensor_M.y()).dot(n) - offset;
     FacadeFit fit;
     const Eigen::Vector2d towards = sensor_side >= 0.0 ? n : Eigen::Vector2d(-n);
@@ -763,7 +842,7 @@ DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::Point
 
     // Quality: every structure point in front of or behind the fitted rectangle, within 0.3 m.
     std::vector<double> distances;
-    for (const auto& p : *prepared.structure)
+    for (const auto& p : *structure)
     {
       const Eigen::Vector2d xy(p.x, p.y);
       const double s = xy.dot(u1);
@@ -772,7 +851,8 @@ DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::Point
         distances.push_back(d);
     }
     fit.quality = qualityOf(distances, tolerance, c);
-    if (!best || fit.quality.inliers > best->quality.inliers)
+    // The nearest of the facades found: the face the MAV would meet first.
+    if (!best || fit.distance_m < best->distance_m)
       best = fit;
   }
   result.facade = best;

@@ -41,6 +41,8 @@ void readDetectorConfig(const ParamReader& params, detection::StructureDetector:
   params.read("detector/min_facade_width_m", &c.min_facade_width_m);
   params.read("detector/min_facade_height_m", &c.min_facade_height_m);
   params.read("detector/max_facade_angle_deg", &c.max_facade_angle_deg);
+  params.read("detector/facade_layer_search_m", &c.facade_layer_search_m);
+  params.read("detector/facade_front_layer_share", &c.facade_front_layer_share);
   const std::string error = detection::validate(c);
   if (!error.empty())
   {

@@ -36,9 +36,10 @@ struct View
 // The landed MAV at config/scenarios/cylinder.yaml's initial pose, `frames` pairs at the
 // cylinder_detector's default accumulation.
 View look(const std::string& scene_file, int frames = 4,
-          const Eigen::Vector3d& base_M = Eigen::Vector3d(-7.0, 0.0, 0.148), double yaw_rad = 0.0)
+          const Eigen::Vector3d& base_M = Eigen::Vector3d(-7.0, 0.0, 0.148), double yaw_rad = 0.0,
+          const std::string& origin = "cylinder")
 {
-  auto scene = std::make_shared<const sim::Scene>(sim::loadScene(scene_file, "cylinder"));
+  auto scene = std::make_shared<const sim::Scene>(sim::loadScene(scene_file, origin));
   sim::StereoRenderer::Config camera_config;  // config/m100_sim.yaml's camera block
   camera_config.noise_stddev_gray = 1.5;
   camera_config.gain_jitter = 0.02;
@@ -157,6 +158,44 @@ TEST(RenderedScenes, DISABLED_FacadeOfTheSceneWithoutPillar)
   EXPECT_GT(fit.height_m, 4.0) << result.summary;
   EXPECT_TRUE(fit.quality.good) << result.summary;
   std::cout << "  " << result.summary << "\n";
+}
+
+// The plane mission's structure (config/scenes/warehouse.yaml): the mezzanine's front (its edge
+// beam with the hazard stripes, the columns, the railing) at y = 4 of the mission's map frame,
+// the racks and goods under the deck a metre behind it, which give more points. The facade is
+// the front: what the MAV would meet.
+void expectMezzanineFront(const Eigen::Vector3d& base_M)
+{
+  const View view =
+      look(kSource + "/config/scenes/warehouse.yaml", 4, base_M, kPi / 2.0, "plane");
+  const DetectionResult result =
+      StructureDetector().detectFacade(view.cloud_M, view.sensor_M, view.forward_M);
+  std::cout << "  from (" << base_M.transpose() << "): " << result.summary << "\n";
+  ASSERT_TRUE(result.facade) << result.summary;
+  const FacadeFit& fit = *result.facade;
+  // Where the fitted plane is in front of the MAV (what its distance to the surface depends on).
+  ASSERT_LT(fit.normal.y(), -std::cos(2.0 * kPi / 180.0)) << fit.normal.transpose();
+  const double y_ahead =
+      fit.centre_m.y() - fit.normal.x() * (base_M.x() - fit.centre_m.x()) / fit.normal.y();
+  EXPECT_NEAR(y_ahead, 4.0, 0.05) << result.summary;
+  EXPECT_GT(fit.width_m, 5.0) << result.summary;
+  std::cout << "    the front " << 100.0 * (y_ahead - 4.0) << " cm from the true one\n";
+}
+
+TEST(RenderedScenes, MezzanineFrontFromTheVirtualPlane)
+{
+  // On the mission's plane, 4 m in front of it, low, middle and high.
+  expectMezzanineFront({-4.0, 0.0, 1.5});
+  expectMezzanineFront({0.0, 0.0, 2.5});
+  expectMezzanineFront({3.0, 0.0, 4.5});
+}
+
+// Known failure (doc/cylinder_detector.md, "Limits"): from the mission's take-off pose, 6 m
+// from the front and below it, the front comes out 0.26 m too deep (the hazard stripes' and the
+// railing's stereo matches at that range), and its fit is poor.
+TEST(RenderedScenes, DISABLED_MezzanineFrontFromThePlaneMissionGroundPose)
+{
+  expectMezzanineFront({-6.0, -2.0, 0.148});
 }
 
 }  // namespace

@@ -294,6 +294,26 @@ TEST(StructureDetector, FacadeAhead)
   EXPECT_TRUE(fit.quality.good) << result.summary;
 }
 
+TEST(StructureDetector, OfALayeredFacadeTheFrontIsProposed)
+{
+  // Given a mezzanine-like structure: a 10 m beam 0.6 m high at 2.5-3.1 m and posts, 4 m ahead,
+  // and behind it, 0.9 m further, racks of goods from the floor to 2.4 m, with more points
+  SceneCloud scene;
+  scene.floor(-6.5, -2.0, -6.0, 6.0);
+  for (double y = -5.0; y <= 5.0; y += 0.05)
+    for (double z = 2.5; z <= 3.1; z += 0.05)
+      scene.add({-3.0, y, z}, -Eigen::Vector3d::UnitX());
+  for (double y : {-4.0, 0.0, 4.0})
+    scene.box({-2.875, y}, 0.25, 0.25, 2.5);
+  for (double y = -5.0; y <= 5.0; y += 0.05)
+    for (double z = 0.0; z <= 2.4; z += 0.05)
+      scene.add({-2.1, y, z}, -Eigen::Vector3d::UnitX());
+  const DetectionResult result = detector().detectFacade(scene.cloud, kSensor, kForward);
+  ASSERT_TRUE(result.facade) << result.summary;
+  // Then the facade is the front, what the MAV would meet first, not the fuller layer behind
+  EXPECT_NEAR(result.facade->distance_m, 4.0, 0.05) << result.summary;
+}
+
 TEST(StructureDetector, NoFacadeInAnOpenHall)
 {
   SceneCloud scene;

@@ -127,6 +127,11 @@ struct StructureDetectorConfig
   double min_facade_width_m = 2.0;
   double min_facade_height_m = 1.5;
   double max_facade_angle_deg = 45.0;  // its normal within this of the sensor's backward axis
+  // The facade is the front layer of what stands within facade_layer_search_m of the dominant
+  // vertical plane: the nearest face with at least facade_front_layer_share of the points of
+  // the fullest one (a mezzanine's edge before the racks a metre behind it).
+  double facade_layer_search_m = 1.5;
+  double facade_front_layer_share = 0.3;
 };
 
 class StructureDetector
