@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -291,7 +292,13 @@ int main(int argc, char** argv)
     camera.cx_px = renderer.intrinsics().cx_px;
     camera.cy_px = renderer.intrinsics().cy_px;
     camera.baseline_m = camera_config.baseline_m;
-    odometry::StereoOdometry vo(camera, rig.leftInBase());
+    // As config/stereo_odometry.yaml: landmarks under the take-off floor are false matches.
+    // SURFACE_TELEOP_VO_BENCH_FLOOR=off measures without (min_landmark_z_m = -inf).
+    odometry::StereoOdometry::Config vo_config;
+    const char* floor = std::getenv("SURFACE_TELEOP_VO_BENCH_FLOOR");
+    if (!(floor && std::string(floor) == "off"))
+      vo_config.min_landmark_z_m = -0.25;
+    odometry::StereoOdometry vo(camera, rig.leftInBase(), vo_config);
 
     odometry::Trajectory estimate;
     std::vector<double> cpu_ms, wall_ms;

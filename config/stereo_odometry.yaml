@@ -41,6 +41,7 @@ stereo_uniqueness_ratio: 0.4
 max_stereo_row_error_px: 1.0  # |v_right - v_left| after refinement
 min_disparity_px: 2.0  # farther points (about 36 m) are not triangulated
 max_disparity_px: 110.0  # nearer than ~0.66 m: outside the rig's overlap
+min_landmark_z_m: -0.25  # landmarks under the take-off floor (z = 0 of map) are false matches
 
 # pose: P3P + RANSAC, then Gauss-Newton on the reprojection error
 ransac_threshold_px: 2.0

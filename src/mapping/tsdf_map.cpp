@@ -48,6 +48,9 @@ std::string validate(const TsdfMap::Config& c)
     why << "max_depth_step_ratio must be in [0, 1] (got " << c.max_depth_step_ratio << ")";
   else if (!(c.depth_edge_radius_px >= 1 && c.depth_edge_radius_px <= 8))
     why << "depth_edge_radius_px must be in [1, 8] (got " << c.depth_edge_radius_px << ")";
+  else if (std::isnan(c.min_point_z_m) ||
+           c.min_point_z_m == std::numeric_limits<double>::infinity())
+    why << "min_point_z_m must be a height or -inf (got " << c.min_point_z_m << ")";
   else if (!(c.allocation_stride_px >= 1 && c.allocation_stride_px <= 16))
     why << "allocation_stride_px must be in [1, 16] (got " << c.allocation_stride_px << ")";
   return why.str();
@@ -156,6 +159,8 @@ TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth,
   ++frame_;
   touched_.clear();
   filterDepth(depth, &filtered_);
+  if (std::isfinite(config_.min_point_z_m))
+    dropBelow(T_M_C, config_.min_point_z_m, &filtered_);
   const DepthImage& view = filtered_;
 
   // Pass 1: the blocks crossed by the truncation band of the sampled pixels. Consecutive
@@ -209,6 +214,30 @@ TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth,
     updateBlock(i, view, R_C_M, t_C_M, &stats);
   stats.blocks_touched = touched_.size();
   return stats;
+}
+
+// The point of pixel (u, v) at depth d has the map height d (a(u) + b(v) + r22) + t_z, with
+// a(u) = r20 (u - cx) / fx and b(v) = r21 (v - cy) / fy: one multiply-add per pixel.
+void TsdfMap::dropBelow(const Eigen::Isometry3d& T_M_C, double min_z_m, DepthImage* depth)
+{
+  const Eigen::Matrix3d& R = T_M_C.linear();
+  const double t_z = T_M_C.translation().z();
+  std::vector<float> a(static_cast<std::size_t>(depth->width_px));
+  for (int u = 0; u < depth->width_px; ++u)
+    a[static_cast<std::size_t>(u)] =
+        static_cast<float>(R(2, 0) * (u - depth->cx_px) / depth->fx_px);
+  for (int v = 0; v < depth->height_px; ++v)
+  {
+    const float row_term =
+        static_cast<float>(R(2, 1) * (v - depth->cy_px) / depth->fy_px + R(2, 2));
+    const float limit = static_cast<float>(min_z_m - t_z);
+    float* row = depth->depth_m.data() + static_cast<std::size_t>(v) * depth->width_px;
+    for (int u = 0; u < depth->width_px; ++u)
+    {
+      if (row[u] > 0.0f && row[u] * (a[static_cast<std::size_t>(u)] + row_term) < limit)
+        row[u] = 0.0f;
+    }
+  }
 }
 
 void TsdfMap::filterDepth(const DepthImage& depth, DepthImage* filtered)

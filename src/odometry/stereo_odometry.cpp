@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -128,6 +129,10 @@ std::string validate(const StereoOdometryConfig& c)
   check(why, c.min_disparity_px > 0.0, "min_disparity_px", "> 0", c.min_disparity_px);
   check(why, c.max_disparity_px > c.min_disparity_px, "max_disparity_px", "> min_disparity_px",
         c.max_disparity_px);
+  check(why,
+        !std::isnan(c.min_landmark_z_m) &&
+            c.min_landmark_z_m < std::numeric_limits<double>::infinity(),
+        "min_landmark_z_m", "a height or -inf", c.min_landmark_z_m);
   check(why, c.stereo_patch_px >= 3 && c.stereo_patch_px <= 31 && c.stereo_patch_px % 2 == 1,
         "stereo_patch_px", "odd and in [3, 31]", c.stereo_patch_px);
   check(why, c.min_stereo_score > 0.0 && c.min_stereo_score < 1.0, "min_stereo_score", "in (0, 1)",
@@ -337,7 +342,10 @@ int StereoOdometry::addLandmarks(const cv::Mat& left, const cv::Mat& right,
     const double z = camera_.fx_px * camera_.baseline_m / disparity;
     const Eigen::Vector3d p_C((left_points[i].x - camera_.cx_px) * z / camera_.fx_px,
                               (left_points[i].y - camera_.cy_px) * z / camera_.fy_px, z);
-    landmarks_.push_back(Landmark{T_M_C * p_C, left_points[i], true});
+    const Eigen::Vector3d p_M = T_M_C * p_C;
+    if (p_M.z() < config_.min_landmark_z_m)
+      continue;
+    landmarks_.push_back(Landmark{p_M, left_points[i], true});
     ++added;
   }
   return added;

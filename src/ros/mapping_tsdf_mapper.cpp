@@ -23,6 +23,7 @@ TsdfMapperParams readTsdfMapperParams(const ParamReader& params)
   m.max_weight = static_cast<float>(max_weight);
   params.read("full_weight_depth_m", &m.full_weight_depth_m);
   params.read("max_depth_step_ratio", &m.max_depth_step_ratio);
+  params.read("min_point_z_m", &m.min_point_z_m);
   params.read("depth_edge_radius_px", &m.depth_edge_radius_px);
   params.read("allocation_stride_px", &m.allocation_stride_px);
   std::string why = mapping::validate(m);

@@ -93,6 +93,7 @@ StereoOdometryParams readStereoOdometryParams(const ParamReader& params)
   params.read("max_stereo_row_error_px", &p.vo.max_stereo_row_error_px);
   params.read("min_disparity_px", &p.vo.min_disparity_px);
   params.read("max_disparity_px", &p.vo.max_disparity_px);
+  params.read("min_landmark_z_m", &p.vo.min_landmark_z_m);
   params.read("ransac_threshold_px", &p.vo.ransac_threshold_px);
   params.read("ransac_iterations", &p.vo.ransac_iterations);
   params.read("ransac_confidence", &p.vo.ransac_confidence);

@@ -209,6 +209,44 @@ TEST(TsdfMapTest, DepthEdgesAreNotIntegrated)
             n - band * static_cast<std::size_t>(d.height_px));
 }
 
+TEST(TsdfMapTest, PointsBelowTheFloorAreNotIntegrated)
+{
+  // Given the camera 2 m above the floor seeing, in its lower half, false matches that put the
+  // floor 1.5 m below where it is (as a landed camera's too-near floor comes out)
+  const Eigen::Isometry3d T_M_C = cameraOverFloor();
+  std::mt19937 rng(3);
+  DepthImage d = floorDepth(T_M_C, 0.0, &rng);
+  Eigen::Isometry3d T_below = T_M_C;
+  T_below.translation().z() = 3.5;  // the same rays hit a floor 1.5 m lower
+  const DepthImage ghost = floorDepth(T_below, 0.0, &rng);
+  std::size_t ghost_pixels = 0;
+  for (int v = d.height_px / 2; v < d.height_px; ++v)
+    for (int u = 0; u < d.width_px; ++u)
+    {
+      const std::size_t i = static_cast<std::size_t>(v * d.width_px + u);
+      d.depth_m[i] = ghost.depth_m[i];
+      ghost_pixels += ghost.depth_m[i] > 0.0f;
+    }
+  ASSERT_GT(ghost_pixels, 10000u);
+  TsdfMap::Config keep_all;
+  keep_all.max_depth_step_ratio = 0.0;  // the step between the halves is an edge: keep it
+  TsdfMap::Config floor_bound = keep_all;
+  floor_bound.min_point_z_m = -0.25;
+  TsdfMap unbounded(keep_all), bounded(floor_bound);
+  const std::size_t with_depth = unbounded.integrate(d, T_M_C).pixels_with_depth;
+  // Then exactly the ghost's pixels are dropped, and no block below the floor is allocated
+  EXPECT_EQ(bounded.integrate(d, T_M_C).pixels_with_depth, with_depth - ghost_pixels);
+  auto lowest = [](const TsdfMap& map)
+  {
+    int z = 1 << 20;
+    for (const auto& block : map.blocks())
+      z = std::min(z, block.index.z());
+    return z;
+  };
+  EXPECT_LT(lowest(unbounded), -3);  // 40 cm blocks: the ghost reached them
+  EXPECT_GE(lowest(bounded), -1);    // only the truncation band of the floor below z = 0
+}
+
 TEST(TsdfMapTest, InvalidConfigNamesTheField)
 {
   TsdfMap::Config c;
@@ -223,6 +261,9 @@ TEST(TsdfMapTest, InvalidConfigNamesTheField)
   c = TsdfMap::Config();
   c.max_depth_step_ratio = -0.1;
   EXPECT_NE(validate(c).find("max_depth_step_ratio"), std::string::npos);
+  c = TsdfMap::Config();
+  c.min_point_z_m = std::nan("");
+  EXPECT_NE(validate(c).find("min_point_z_m"), std::string::npos);
   c = TsdfMap::Config();
   c.allocation_stride_px = 0;
   EXPECT_NE(validate(c).find("allocation_stride_px"), std::string::npos);

@@ -25,6 +25,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -82,6 +83,11 @@ public:
     // background and the matcher's smoothing leaves a ramp of mixed depths a few pixels wide.
     double max_depth_step_ratio = 0.05;
     int depth_edge_radius_px = 4;
+    // A pixel whose point lies below this height of the map frame is not integrated (nor its
+    // ray, which would carve the floor it crossed): nothing is seen below the take-off floor
+    // (z = 0 of map), but a camera near it sees the floor closer than the matcher's disparity
+    // range, and those false matches land metres below. -inf: off.
+    double min_point_z_m = -std::numeric_limits<double>::infinity();
     // Allocation looks at every n-th pixel in both directions: a 40 cm block seen from 6 m
     // still spans 18 pixels, so n = 2 misses nothing but slivers.
     int allocation_stride_px = 2;
@@ -155,6 +161,8 @@ public:
 private:
   // The depth integrate() uses: out-of-range pixels and those near depth edges set to 0.
   void filterDepth(const DepthImage& depth, DepthImage* filtered);
+  // Zeroes the pixels whose point lies below min_z_m in map (Config::min_point_z_m).
+  static void dropBelow(const Eigen::Isometry3d& T_M_C, double min_z_m, DepthImage* depth);
   // Replaces each of the n values of `line` (`stride` apart) by the extremum of those within r.
   template <typename Extremum>
   void slidingExtremum(float* line, int n, int stride, int r, float neutral, Extremum extremum);

@@ -20,6 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,10 @@ struct StereoOdometryConfig
   double max_stereo_row_error_px = 1.0;  // |v_right - v_left| after refinement
   double min_disparity_px = 2.0;         // farther points (about 36 m) are not triangulated
   double max_disparity_px = 110.0;       // nearer than ~0.66 m: outside the rig's overlap
+  // A landmark triangulated below this height of the map frame is not kept: nothing is seen
+  // below the take-off floor (z = 0 of map), but the landed camera sees the floor nearer than
+  // max_disparity_px allows, and its false matches land below it. -inf: off.
+  double min_landmark_z_m = -std::numeric_limits<double>::infinity();
 
   // --- pose: P3P + RANSAC, then Gauss-Newton on the reprojection error ---
   double ransac_threshold_px = 2.0;
