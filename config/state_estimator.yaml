@@ -48,6 +48,8 @@ vo_rotation_std_floor_rad: 0.002
 vo_gate_probability: 0.9999
 vo_reset_after_rejections: 10
 vo_request_reanchor: true    # ask the VO to re-anchor on the estimate before resetting to it
+vo_fuse_without_height: true # a refused VO pose is tried again without its z (the laser holds z)
+vo_height_sensor_window_s: 0.5
 vo_reset_covariance_scale: 4.0
 vo_noise_inflation_decay: 0.95
 vo_max_noise_inflation: 1000.0

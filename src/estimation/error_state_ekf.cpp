@@ -186,6 +186,8 @@ template UpdateOutcome ErrorStateEkf::update<2>(const LinearizedMeasurement<2>&,
                                                 FilterState*) const;
 template UpdateOutcome ErrorStateEkf::update<3>(const LinearizedMeasurement<3>&, double,
                                                 FilterState*) const;
+template UpdateOutcome ErrorStateEkf::update<5>(const LinearizedMeasurement<5>&, double,
+                                                FilterState*) const;
 template UpdateOutcome ErrorStateEkf::update<6>(const LinearizedMeasurement<6>&, double,
                                                 FilterState*) const;
 
@@ -215,6 +217,20 @@ LinearizedMeasurement<6> poseMeasurement(const FilterState& state, const Vector3
   m.jacobian.block<3, 3>(0, I::kVoDrift).setIdentity();
   m.jacobian.block<3, 3>(3, I::kAttitude).setIdentity();
   m.noise_covariance = localPoseCovariance(orientation, covariance_xyz_rxyz);
+  return m;
+}
+
+LinearizedMeasurement<5> withoutHeight(const LinearizedMeasurement<6>& pose)
+{
+  constexpr int kRows[5] = {0, 1, 3, 4, 5};
+  LinearizedMeasurement<5> m;
+  for (int r = 0; r < 5; ++r)
+  {
+    m.residual(r) = pose.residual(kRows[r]);
+    m.jacobian.row(r) = pose.jacobian.row(kRows[r]);
+    for (int c = 0; c < 5; ++c)
+      m.noise_covariance(r, c) = pose.noise_covariance(kRows[r], kRows[c]);
+  }
   return m;
 }
 

@@ -55,6 +55,7 @@ const char* healthName(Health health)
 StateEstimator::StateEstimator(const Config& config) : config_(config), ekf_(config.ekf)
 {
   vo_gate_ = chiSquareQuantile(config.vo_gate_probability, 6);
+  vo_without_height_gate_ = chiSquareQuantile(config.vo_gate_probability, 5);
   laser_gate_ = chiSquareQuantile(config.laser_gate_probability, 1);
   baro_gate_ = chiSquareQuantile(config.baro_gate_probability, 1);
   zero_velocity_gate_ = chiSquareQuantile(config.zero_velocity_gate_probability, 3);
@@ -298,7 +299,18 @@ UpdateStatus StateEstimator::fuseNew(Event* event, FilterState* state)
   const bool vo = event->kind == Kind::kVoPose;
   if (vo)
     event->noise_scale = vo_noise_inflation_;
-  const UpdateOutcome outcome = applyMeasurement(*event, true, state);
+  UpdateOutcome outcome = applyMeasurement(*event, true, state);
+  if (vo && !outcome.accepted && config_.vo_fuse_without_height &&
+      event->t_s - last_height_accepted_t_s_ <= config_.vo_height_sensor_window_s)
+  {
+    // The height sensors hold z: the pose's x, y and attitude may still agree.
+    event->without_height = true;
+    outcome = applyMeasurement(*event, true, state);
+    if (outcome.accepted)
+      ++counters_.vo_fused_without_height;
+    else
+      event->without_height = false;
+  }
   MeasurementCounters& counters = countersOf(event->kind);
   if (outcome.accepted)
   {
@@ -306,15 +318,35 @@ UpdateStatus StateEstimator::fuseNew(Event* event, FilterState* state)
     event->accepted = true;
     if (event->kind == Kind::kPositionFix)
       last_fix_accepted_t_s_ = std::max(last_fix_accepted_t_s_, event->t_s);
+    if (event->kind == Kind::kLaser || event->kind == Kind::kBaro)
+      last_height_accepted_t_s_ = std::max(last_height_accepted_t_s_, event->t_s);
     if (vo)
     {
       last_vo_accepted_t_s_ = std::max(last_vo_accepted_t_s_, event->t_s);
       consecutive_vo_rejections_ = 0;
+      if (vo_reported_lost_ && event->t_s > vo_lost_t_s_)
+        vo_reported_lost_ = false;
+      if (event->without_height)
+      {
+        // The VO's height keeps disagreeing: after a run of them, the VO re-anchors on the
+        // estimate (its x and y agree: they were just fused), once per run.
+        if (config_.vo_request_reanchor && !vo_reanchor_pending_ &&
+            config_.vo_reset_after_rejections > 0 &&
+            ++consecutive_vo_height_refusals_ >= config_.vo_reset_after_rejections)
+        {
+          consecutive_vo_height_refusals_ = 0;
+          vo_reanchor_pending_ = true;
+          ++counters_.vo_reanchor_requests;
+          event->reset_drift_after = true;
+          resetVoDrift(state);
+          return UpdateStatus::kReanchorRequested;
+        }
+        return UpdateStatus::kAccepted;
+      }
+      consecutive_vo_height_refusals_ = 0;
       vo_reanchor_pending_ = false;
       if (outcome.mahalanobis_squared < 6.0)
         vo_noise_inflation_ = std::max(1.0, vo_noise_inflation_ * config_.vo_noise_inflation_decay);
-      if (vo_reported_lost_ && event->t_s > vo_lost_t_s_)
-        vo_reported_lost_ = false;
     }
     return UpdateStatus::kAccepted;
   }
@@ -360,9 +392,18 @@ UpdateOutcome StateEstimator::applyMeasurement(const Event& event, bool gated,
   switch (event.kind)
   {
     case Kind::kVoPose:
-      return ekf_.update(poseMeasurement(*state, event.pose.position_m, event.pose.orientation,
-                                         event.noise_scale * voNoise(event.pose.covariance)),
-                         gate(vo_gate_), state);
+    {
+      const LinearizedMeasurement<6> pose =
+          poseMeasurement(*state, event.pose.position_m, event.pose.orientation,
+                          event.noise_scale * voNoise(event.pose.covariance));
+      if (!event.without_height)
+        return ekf_.update(pose, gate(vo_gate_), state);
+      const UpdateOutcome outcome =
+          ekf_.update(withoutHeight(pose), gate(vo_without_height_gate_), state);
+      if (event.reset_drift_after)
+        resetVoDrift(state);  // the re-anchor it asked for (replays too)
+      return outcome;
+    }
     case Kind::kVoReset:
       resetPose(event.pose.position_m, event.pose.orientation,
                 event.noise_scale * voNoise(event.pose.covariance), state);
@@ -604,7 +645,8 @@ std::string validate(const StateEstimator::Config& c)
       .positive("attitude_tilt_std_rad", c.attitude_tilt_std_rad)
       .positive("position_fix_max_std_m", c.position_fix_max_std_m)
       .positive("position_fix_std_floor_m", c.position_fix_std_floor_m)
-      .positive("position_fix_timeout_s", c.position_fix_timeout_s);
+      .positive("position_fix_timeout_s", c.position_fix_timeout_s)
+      .positive("vo_height_sensor_window_s", c.vo_height_sensor_window_s);
   probability("vo_gate_probability", c.vo_gate_probability);
   probability("laser_gate_probability", c.laser_gate_probability);
   probability("baro_gate_probability", c.baro_gate_probability);

@@ -40,6 +40,8 @@ void readEstimatorConfig(const ParamReader& params, estimation::StateEstimator::
   params.read("vo_gate_probability", &c.vo_gate_probability);
   params.read("vo_reset_after_rejections", &c.vo_reset_after_rejections);
   params.read("vo_request_reanchor", &c.vo_request_reanchor);
+  params.read("vo_fuse_without_height", &c.vo_fuse_without_height);
+  params.read("vo_height_sensor_window_s", &c.vo_height_sensor_window_s);
   params.read("vo_reset_covariance_scale", &c.vo_reset_covariance_scale);
   params.read("vo_noise_inflation_decay", &c.vo_noise_inflation_decay);
   params.read("vo_max_noise_inflation", &c.vo_max_noise_inflation);
@@ -226,6 +228,7 @@ void toStatusMsg(const estimation::StateEstimator& estimator, double now_s, Esti
   msg->height_updates_accepted = c.laser.accepted + c.baro.accepted;
   msg->height_updates_rejected = c.laser.rejected() + c.baro.rejected();
   msg->vo_resets = c.vo_resets;
+  msg->vo_fused_without_height = c.vo_fused_without_height;
   msg->vo_reanchor_requests = c.vo_reanchor_requests;
   msg->position_fixes_accepted = c.position_fix.accepted;
   msg->position_fixes_rejected = c.position_fix.rejected();

@@ -263,6 +263,45 @@ TEST(StateEstimator, GivenAVoThatTakesAClimbForNothingWhenItFollowsTheReanchorRe
   EXPECT_TRUE(trace.healthIs(se::Health::kOk, requested_at_s + 0.5, 70.0));
 }
 
+TEST(StateEstimator, GivenAVoWrongOnlyInHeightThenItsHorizontalPositionIsStillFused)
+{
+  // Given a VO that drops 10 cm behind in z for 2 s from t = 35 s (the plane mission's take-off
+  // in front of the mezzanine's stripes), right in x and y, the laser right
+  std::vector<se::SensorEvent> events = nominalEvents();
+  for (se::SensorEvent& e : events)
+    if (e.type == Type::kVo && e.vo.t_s >= 35.0 && e.vo.t_s < 37.0)
+      e.vo.position_m.z() -= 0.10;
+  const auto horizontalError = [](const Trace& trace, double from_s, double to_s)
+  {
+    double max_error = 0.0;
+    for (std::size_t i = 0; i < trace.t_s.size(); ++i)
+      if (trace.t_s[i] >= from_s && trace.t_s[i] < to_s)
+        max_error = std::max(max_error, trace.position_error_m[i].head<2>().norm());
+    return max_error;
+  };
+  // When flying with vo_fuse_without_height, and without
+  se::StateEstimator::Config config;
+  se::StateEstimator with(config);
+  const Trace fused = fly(events, &with);
+  config.vo_fuse_without_height = false;
+  se::StateEstimator without(config);
+  const Trace refused = fly(events, &without);
+  std::printf(
+      "[ figures  ] VO 10 cm low for 2 s: max horizontal error %.2f cm fused without its "
+      "height (%u poses), %.2f cm refused whole (%u refused, %u re-anchor requests)\n",
+      100 * horizontalError(fused, 34.0, 40.0), with.counters().vo_fused_without_height,
+      100 * horizontalError(refused, 34.0, 40.0), without.counters().vo.rejected_gate,
+      without.counters().vo_reanchor_requests);
+  // Then the poses are fused without their z, the estimate stays OK and within 2 cm across,
+  // and the height within 3 cm (the laser's)
+  EXPECT_GT(with.counters().vo_fused_without_height, 10u);
+  EXPECT_LT(horizontalError(fused, 34.0, 40.0), 0.02);
+  EXPECT_LT(fused.maxHeightError(34.0, 40.0), 0.03);
+  EXPECT_TRUE(fused.healthIs(se::Health::kOk, 34.0, 40.0));
+  // where refusing them whole leaves the estimate to the IMU (DEGRADED)
+  EXPECT_FALSE(refused.healthIs(se::Health::kOk, 34.0, 40.0));
+}
+
 TEST(StateEstimator, GivenAVoReAnchoredFarAwayWhenItIgnoresTheReanchorRequestThenThePoseIsResetToIt)
 {
   // Given a VO whose map frame jumps by (1, -0.5, 0) m at t = 35 s (it re-anchored)

@@ -119,6 +119,8 @@ LinearizedMeasurement<6> poseMeasurement(const FilterState& state,
                                          const Eigen::Vector3d& position_m,
                                          const Eigen::Quaterniond& orientation,
                                          const Matrix6d& covariance_xyz_rxyz);
+// The same without the position's z (rows x, y and the three rotations).
+LinearizedMeasurement<5> withoutHeight(const LinearizedMeasurement<6>& pose);
 
 // Position fix along N unit directions (columns of `directions`, map): observed_m(k) is the
 // position's component along direction k, with standard deviation std_m(k) (the directions are

@@ -22,6 +22,11 @@
 // innovation below its 6 degrees of freedom). A VO that keeps disagreeing with the other
 // sensors (a constant height offset against the laser) is then fused with the weight it
 // deserves instead of being reset over and over.
+// With vo_fuse_without_height, a VO pose refused by the gate while a height sensor (laser or
+// barometer) was accepted within vo_height_sensor_window_s is tried again without its height
+// (x, y and the attitude, its own gate): a VO that misjudges a climb (far landmarks, the
+// ambiguous stripes of a mezzanine's edge) still holds the horizontal position, which the IMU
+// alone would lose within a second. Counted (vo_fused_without_height).
 //
 // Times are seconds on the sensors' clock (any origin). Not thread-safe.
 #pragma once
@@ -105,6 +110,7 @@ struct EstimatorCounters
   MeasurementCounters attitude;
   std::uint32_t vo_resets = 0;
   std::uint32_t vo_reanchor_requests = 0;
+  std::uint32_t vo_fused_without_height = 0;  // of vo.accepted: refused whole, fused without z
   std::uint32_t imu_samples = 0;
   std::uint32_t imu_out_of_order = 0;  // not later than the previous sample: dropped
 };
@@ -137,6 +143,8 @@ public:
     double vo_gate_probability = 0.9999;
     int vo_reset_after_rejections = 10;      // 0: never reset
     bool vo_request_reanchor = true;         // ask the VO to re-anchor before a reset
+    bool vo_fuse_without_height = true;      // a refused pose tried again without its z
+    double vo_height_sensor_window_s = 0.5;  // ... when a height update was accepted this recently
     double vo_reset_covariance_scale = 4.0;  // VO noise inflation per reset
     double vo_noise_inflation_decay = 0.95;  // per accepted VO pose that fits
     double vo_max_noise_inflation = 1000.0;
@@ -269,6 +277,8 @@ private:
     Eigen::Vector3d fix_observed_m = Eigen::Vector3d::Zero();
     Eigen::Vector3d fix_std_m = Eigen::Vector3d::Zero();
     double drift_catch_up_m2 = 0.0;  // kPositionFix: drift variance of the gap before it
+    bool without_height = false;     // kVoPose: fused without its z (vo_fuse_without_height)
+    bool reset_drift_after = false;  // kVoPose without height: the VO was asked to re-anchor
     bool accepted = false;
     FilterState state;  // just after the event
   };
@@ -286,6 +296,7 @@ private:
   ErrorStateEkf ekf_;
   // Gates: chi-square quantiles of the configured probabilities.
   double vo_gate_ = 0.0;
+  double vo_without_height_gate_ = 0.0;  // 5 degrees of freedom
   double laser_gate_ = 0.0;
   double baro_gate_ = 0.0;
   double zero_velocity_gate_ = 0.0;
@@ -305,10 +316,12 @@ private:
   double start_t_s_ = 0.0;
   double last_vo_accepted_t_s_ = -1e300;
   double last_fix_accepted_t_s_ = -1e300;
+  double last_height_accepted_t_s_ = -1e300;  // laser or barometer
   bool vo_reported_lost_ = false;
   double vo_lost_t_s_ = 0.0;
   int consecutive_vo_rejections_ = 0;
-  bool vo_reanchor_pending_ = false;  // asked the VO to re-anchor, no VO pose accepted since
+  int consecutive_vo_height_refusals_ = 0;  // VO poses in a row fused without their z
+  bool vo_reanchor_pending_ = false;        // asked the VO to re-anchor, no VO pose accepted since
   double vo_noise_inflation_ = 1.0;
   EstimatorCounters counters_;
 };
