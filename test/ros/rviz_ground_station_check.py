@@ -108,10 +108,31 @@ class RvizGroundStation(unittest.TestCase):
         _, subscribers, _ = rosgraph.Master(rospy.get_name()).getSystemState()
         return {topic for topic, nodes in subscribers if RVIZ_NODE in nodes}
 
-    def test_rviz_shows_the_ground_station(self):
+    def start_rviz(self):
+        """rviz up with the panel receiving. A crash on the way is restarted once, with its log
+        kept in <screenshot>.crash.log: rviz under software GL died of SIGSEGV
+        in 2 of about 15 runs, right after the panel subscribed (doc/development.md); twice
+        fails."""
         display = self.session.start()
+        try:
+            self.wait_until(lambda: PANEL_RECEIVING in self.rviz_log(), 60.0,
+                            "the operator panel to receive the controller's status")
+            return display
+        except AssertionError:
+            if not self.session.crashed():
+                raise
+        crash_log = self.screenshot + ".crash.log"
+        with open(crash_log, "w") as f:
+            f.write(self.rviz_log())
+        rospy.logwarn("rviz crashed before the panel received the status (log: %s):"
+                      " restarting it once\n%s", crash_log, self.rviz_log()[-2000:])
+        display = self.session.restart_rviz()
         self.wait_until(lambda: PANEL_RECEIVING in self.rviz_log(), 60.0,
-                        "the operator panel to receive the controller's status")
+                        "the operator panel to receive the controller's status (rviz restarted)")
+        return display
+
+    def test_rviz_shows_the_ground_station(self):
+        display = self.start_rviz()
         self.assertIn(PANEL_CREATED, self.rviz_log())
         self.wait_until(lambda: set(EXPECTED_SUBSCRIPTIONS) <= self.rviz_subscriptions(), 30.0,
                         "rviz to subscribe to every display's topic")

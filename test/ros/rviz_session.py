@@ -48,6 +48,18 @@ class RvizSession:
                 env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         return self.display
 
+    def restart_rviz(self):
+        """A new Xvfb and rviz (after a crash); the log starts again."""
+        stop_group(self.rviz, grace_s=10.0)
+        stop_group(self.xvfb, grace_s=10.0)
+        return self.start()
+
+    def crashed(self):
+        """Whether rviz died of a signal (rosrun passes its exit status on: 128 + signal)."""
+        if self.rviz is None or self.rviz.poll() is None:
+            return False
+        return self.rviz.returncode < 0 or self.rviz.returncode > 128
+
     def log(self):
         with open(self.log_path) as f:
             return f.read()
