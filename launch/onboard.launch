@@ -25,6 +25,10 @@
        doc="cylinder_detector on stereo_depth's cloud: proposes the surface before take-off"/>
   <arg name="detector_config" default="$(find surface_teleop)/config/cylinder_detector.yaml"/>
   <arg name="detector_mode" default="cylinder" doc="cylinder: the faced pillar | plane: the facade ahead"/>
+  <arg name="detector_facade_relief_m" default="0.0"
+       doc="the facade's depth relief, RMS (doc/cylinder_detector.md: detector/facade_relief_m)"/>
+  <arg name="detector_anchor" default="false"
+       doc="the detector runs in flight and its Accept anchors the localization on the structure, the surface unchanged"/>
   <arg name="scene_file" default="$(find surface_teleop)/config/scenes/warehouse.yaml"
        doc="sim: what the camera sees (doc/scenes.md)"/>
   <arg name="mapping" default="true"
@@ -75,6 +79,11 @@
         name="cylinder_detector" output="screen">
     <rosparam command="load" file="$(arg detector_config)"/>
     <param name="mode" value="$(arg detector_mode)"/>
+    <param name="detector/facade_relief_m" value="$(arg detector_facade_relief_m)"/>
+    <param if="$(arg detector_anchor)" name="detect_in_flight" value="true"/>
+    <param if="$(arg detector_anchor)" name="accept_sets_surface" value="false"/>
+    <!-- the anchored facade spans the planned surface, beyond what was seen when accepted -->
+    <param if="$(arg detector_anchor)" name="tracker/facade_margin_m" value="10.0"/>
     <!-- Accept signs its set_surface with key 3 (doc/command_link.md). -->
     <param name="auth/enabled" value="$(arg auth)"/>
     <param name="auth/key_file" value="$(arg key_file)"/>

@@ -24,7 +24,11 @@
   <arg name="detect_type" default="$(eval 'plane' if scenario == 'plane' else 'cylinder')"
        doc="with detect: what the detector looks for and the operator accepts: cylinder (the faced
             pillar) | plane (the facade ahead; from the plane mission's take-off pose the
-            mezzanine's front comes out 16 cm too deep, doc/cylinder_detector.md)"/>
+            mezzanine's front comes out 16-24 cm too deep, doc/cylinder_detector.md)"/>
+  <arg name="anchor" default="$(eval scenario == 'plane' and str(perception).lower() == 'true' and localization == 'vo')"
+       doc="on the surface, before the segments, the scripted operator accepts cylinder_detector's
+            facade (detect_type) as an anchor: the planned surface stays, the structure's position
+            fixes hold the VO's drift (doc/cylinder_detector.md, 'Anchors'); overrides detect"/>
   <arg name="mapping" default="true" doc="tsdf_mapper (needs perception); its map is saved to
        output_dir after the segments"/>
   <arg name="joystick" default="true" doc="with scenario:=none, start ground_station_joystick"/>
@@ -54,8 +58,11 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="perception" value="$(arg perception)"/>
-    <arg name="detector" value="$(arg detect)"/>
+    <arg name="detector" value="$(eval str(detect).lower() == 'true' or str(anchor).lower() == 'true')"/>
     <arg name="detector_mode" value="$(arg detect_type)"/>
+    <arg name="detector_anchor" value="$(arg anchor)"/>
+    <!-- the mezzanine's front: its edge beam, the columns 7.5-32.5 cm behind it, the railing -->
+    <arg name="detector_facade_relief_m" value="$(eval 0.1 if scenario == 'plane' else 0.0)"/>
     <arg name="mapping" value="$(arg mapping)"/>
     <arg name="map_directory" value="$(arg output_dir)"/>
     <arg name="initial_pose_file" value="$(arg initial_pose_file)"/>
@@ -67,8 +74,9 @@
         name="scripted_operator" output="screen">
     <rosparam command="load" file="$(arg scenario_file)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
-    <param name="detect_surface" value="$(arg detect)"/>
+    <param name="detect_surface" value="$(eval str(detect).lower() == 'true' or str(anchor).lower() == 'true')"/>
     <param name="detect_type" value="$(arg detect_type)"/>
+    <param name="detect_phase" value="$(eval 'surface' if str(anchor).lower() == 'true' else 'ground')"/>
     <param name="save_map" value="$(eval output_dir != '' and str(mapping).lower() == 'true' and str(perception).lower() == 'true')"/>
     <param name="auth/enabled" value="$(arg auth)"/>
     <param name="auth/key_file" value="$(arg key_file)"/>

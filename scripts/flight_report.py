@@ -234,23 +234,27 @@ def structure_and_map(run_dir, timeline, scene, origin, structure="pillar"):
 
 def facade_detection_metrics(detection, planned):
     """The accepted facade against the surface planned around the true structure (the
-    evaluator's surface): the offset along its normal and the angle between the normals."""
+    evaluator's surface, at the detector's stand-off from it): the offset along its normal of
+    the plane the facade gives at that stand-off, and the angle between the normals. The facade
+    is placed through the estimate when it was detected: its error includes the localization's."""
     c = detection["candidate"]
-    accepted = detection["accepted_surface"]
     point, _, _, normal = plane_frame(planned)
-    a_point, _, _, a_normal = plane_frame(accepted)
+    c_normal = np.asarray(c["normal"], float)
+    c_normal /= np.linalg.norm(c_normal)
+    at_standoff = np.asarray(c["centre"], float) + c["default_standoff_m"] * c_normal
     return {
         "type": "plane",
-        # > 0: the accepted plane is farther from the structure than the planned one.
-        "offset_error_m": float((a_point - point) @ normal),
-        "angle_error_deg": float(math.degrees(math.acos(min(1.0, abs(float(a_normal @ normal)))))),
+        "anchor": detection.get("detect_phase") == "surface",
+        # > 0: the facade's plane is farther from the structure than the planned one.
+        "offset_error_m": float((at_standoff - point) @ normal),
+        "angle_error_deg": float(math.degrees(math.acos(min(1.0, abs(float(c_normal @ normal)))))),
         "seen_width_m": c.get("width_m", 0.0),
         "seen_height_m": c.get("plane_height_m", 0.0),
         "inlier_share": c["inlier_share"],
         "rms_residual_m": c["rms_residual_m"],
         "status": c["status"],
         "rejected_before": len(detection.get("rejected", [])),
-        "accepted_surface": accepted,
+        "accepted_surface": detection["accepted_surface"],
         "detect_phase_s": float(detection["candidate_seen"] - detection["detect_start"]),
     }
 
@@ -369,17 +373,19 @@ def ground_start_markdown(metrics):
     det = metrics.get("detection")
     if det and det["type"] == "plane":
         s = det["accepted_surface"]
-        lines += ["### Detection before take-off", "",
+        lines += ["### Detection %s" % ("on the surface (an anchor)" if det["anchor"] else "before take-off"), "",
                   "The scripted operator accepted the cylinder_detector's facade candidate through "
                   "the detector's ~accept (the panel's Accept): \"%s\"." % det["status"], "",
+                  ("The controller kept the planned surface; the facade anchors the localization "
+                   "(its position fixes)." if det["anchor"] else ""), "",
                   "| detection | this run |", "|---|---|",
-                  "| plane offset along the normal (vs the plane planned around the true structure) | %+.1f cm |"
+                  "| the facade's plane at the stand-off, along the normal (vs the plane planned around the true structure) | %+.1f cm |"
                   % (100 * det["offset_error_m"]),
                   "| angle between the normals | %.2f deg |" % det["angle_error_deg"],
                   "| facade seen | %.1f m x %.1f m |" % (det["seen_width_m"], det["seen_height_m"]),
                   "| fit | %.0f %% inliers, RMS %.1f cm |" % (100 * det["inlier_share"], 100 * det["rms_residual_m"]),
                   "| detect phase (operator start to candidate, sim) | %.2f s |" % det["detect_phase_s"],
-                  "| accepted surface | plane %.1f m x %.1f m, centre (%.3f, %.3f, %.2f) |"
+                  "| the surface flown | plane %.1f m x %.1f m, centre (%.3f, %.3f, %.2f) |"
                   % (s["width1"], s["width2"], s["point"][0], s["point"][1], s["point"][2]), ""]
     elif det:
         s = det["accepted_surface"]
@@ -437,7 +443,8 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
     d = data["distance_true"][sel]
     detection = load_detection(run_dir)
     accepted_d = accepted_outside = None
-    if detection and detection["accepted_surface"].get("type") in ("cylinder", "plane"):
+    anchored = detection is not None and detection.get("detect_phase") == "surface"
+    if detection and not anchored and detection["accepted_surface"].get("type") in ("cylinder", "plane"):
         # The MAV flies the accepted surface, placed where the estimator saw the structure: the
         # paper's indicators stay the evaluator's distance to the surface planned around the
         # true structure (detection and localization errors included); the true position's

@@ -575,6 +575,10 @@ std::string validate(const StructureDetector::Config& c)
     return "min_facade_width_m and min_facade_height_m must be > 0";
   if (!(c.max_facade_angle_deg > 0.0 && c.max_facade_angle_deg <= 90.0))
     return "max_facade_angle_deg must be in (0, 90]";
+  if (!(c.facade_relief_m >= 0.0 && c.facade_relief_m <= 1.0))
+    return "facade_relief_m must be in [0, 1]";
+  if (c.facade_max_points < 1000)
+    return "facade_max_points must be >= 1000";
   if (!positive(c.facade_layer_search_m))
     return "facade_layer_search_m must be > 0";
   if (!(c.facade_front_layer_share > 0.0 && c.facade_front_layer_share <= 1.0))
@@ -686,8 +690,9 @@ DetectionResult StructureDetector::detectPillar(const pcl::PointCloud<pcl::Point
 // (smoothed over three: band_m wide); the nearest bin with at least `min_share` of the fullest
 // one starts the front layer, whose local maximum and the median of its points within `band_m`
 // give the plane's offset (along n).
-double frontLayerOffset(const Cloud& points, const Eigen::Vector2d& n, const Eigen::Vector2d& towards,
-                        const Eigen::Vector2d& sensor, double band_m, double min_share)
+double frontLayerOffset(const Cloud& points, const Eigen::Vector2d& n,
+                        const Eigen::Vector2d& towards, const Eigen::Vector2d& sensor,
+                        double band_m, double min_share)
 {
   const double sensor_offset = sensor.dot(n);
   const double sign = towards.dot(n) >= 0.0 ? 1.0 : -1.0;  // range = sign * (sensor_offset - p.n)
@@ -743,10 +748,15 @@ DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::Point
 
   // Without a floor found (a facade filling the view hides it), the take-off floor's prior
   // bounds the structure from below: the false matches of the near floor lie under it.
+  // A facade fills the view: every n-th point (at most facade_max_points) keeps RANSAC and the
+  // clustering cheap, and the layers' proportions.
   Cloud::Ptr structure(new Cloud);
   const double keep_above = prepared.floor_found ? -1e300 : c.floor_prior_z_m + c.floor_clearance_m;
-  for (const auto& p : *prepared.structure)
+  const std::size_t stride =
+      1 + prepared.structure->size() / static_cast<std::size_t>(c.facade_max_points);
+  for (std::size_t i = 0; i < prepared.structure->size(); i += stride)
   {
+    const auto& p = (*prepared.structure)[i];
     if (p.z > keep_above)
       structure->push_back(p);
   }
@@ -850,7 +860,10 @@ DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::Point
       if (s >= a_lo && s <= a_hi && p.z >= z_lo && p.z <= z_hi && d <= 0.3)
         distances.push_back(d);
     }
-    fit.quality = qualityOf(distances, tolerance, c);
+    // A facade's relief (a beam before its columns) adds to the noise the residuals may show.
+    const Tolerance with_relief{tolerance.inlier_m,
+                                std::hypot(tolerance.max_rms_m, c.facade_relief_m)};
+    fit.quality = qualityOf(distances, with_relief, c);
     // The nearest of the facades found: the face the MAV would meet first.
     if (!best || fit.distance_m < best->distance_m)
       best = fit;

@@ -16,10 +16,6 @@ namespace detection
 {
 namespace
 {
-// Points up to this far outside a facade's fitted extent still belong to it: the fit saw only
-// part of it from the take-off pose.
-constexpr double kFacadeExtentMarginM = 2.0;
-
 void requireValid(const StructureTrackerConfig& config)
 {
   const std::string reason = validate(config);
@@ -34,6 +30,7 @@ std::string validate(const StructureTrackerConfig& c)
   check.positive("gate_m", c.gate_m)
       .positive("max_range_m", c.max_range_m)
       .nonNegative("floor_clearance_m", c.floor_clearance_m)
+      .nonNegative("facade_margin_m", c.facade_margin_m)
       .require(c.max_points >= c.min_points && c.min_points >= 3,
                "min_points must be >= 3 and max_points >= min_points")
       .positive("huber_m", c.huber_m)
@@ -45,12 +42,22 @@ std::string validate(const StructureTrackerConfig& c)
       .require(c.unobserved_std_m > c.min_std_m, "unobserved_std_m must exceed min_std_m")
       .positive("max_correction_m", c.max_correction_m)
       .require(c.max_correction_m < c.gate_m, "max_correction_m must be below gate_m")
-      .positive("max_rms_m", c.max_rms_m);
+      .positive("max_rms_m", c.max_rms_m)
+      .nonNegative("max_rms_detection_ratio", c.max_rms_detection_ratio);
   return check.error();
 }
 
+namespace
+{
+double maxRmsOf(const StructureTrackerConfig& c, const FitQuality& detection)
+{
+  const double detected = std::isfinite(detection.rms_residual_m) ? detection.rms_residual_m : 0.0;
+  return std::max(c.max_rms_m, c.max_rms_detection_ratio * detected);
+}
+}  // namespace
+
 StructureTracker::StructureTracker(const PillarFit& pillar, const Config& config)
-  : config_(config), origin_M_(pillar.axis_point_m)
+  : config_(config), origin_M_(pillar.axis_point_m), max_rms_m_(config.max_rms_m)
 {
   requireValid(config_);
   if (!origin_M_.allFinite())
@@ -73,7 +80,10 @@ StructureTracker::StructureTracker(const PillarFit& pillar, const Config& config
 }
 
 StructureTracker::StructureTracker(const FacadeFit& facade, const Config& config)
-  : config_(config), shape_(Shape::kFacade), origin_M_(facade.centre_m)
+  : config_(config),
+    shape_(Shape::kFacade),
+    origin_M_(facade.centre_m),
+    max_rms_m_(maxRmsOf(config, facade.quality))
 {
   requireValid(config_);
   Eigen::Vector3d n = facade.normal;
@@ -85,8 +95,8 @@ StructureTracker::StructureTracker(const FacadeFit& facade, const Config& config
         "structure tracker: a facade needs a finite centre, a horizontal normal and a size > 0");
   normal_M_ = n.normalized();
   along_M_ = normal_M_.cross(Eigen::Vector3d::UnitZ()).normalized();
-  half_width_m_ = 0.5 * facade.width_m + kFacadeExtentMarginM;
-  half_height_m_ = 0.5 * facade.height_m + kFacadeExtentMarginM;
+  half_width_m_ = 0.5 * facade.width_m + config_.facade_margin_m;
+  half_height_m_ = 0.5 * facade.height_m + config_.facade_margin_m;
 }
 
 double StructureTracker::signedDistance(const Eigen::Vector3d& p_M, Eigen::Vector3d* gradient) const
@@ -241,9 +251,9 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
   else if (out.correction_m.norm() > config_.max_correction_m)
     reason << "correction " << 100.0 * out.correction_m.norm() << " cm (max_correction_m "
            << 100.0 * config_.max_correction_m << " cm)";
-  else if (out.rms_m > config_.max_rms_m)
-    reason << "the points lie " << 100.0 * out.rms_m << " cm RMS off the structure (max_rms_m "
-           << 100.0 * config_.max_rms_m << " cm)";
+  else if (out.rms_m > max_rms_m_)
+    reason << "the points lie " << 100.0 * out.rms_m << " cm RMS off the structure (at most "
+           << 100.0 * max_rms_m_ << " cm: max_rms_m, max_rms_detection_ratio)";
   out.reason = reason.str();
   out.valid = out.reason.empty();
   return out;

@@ -60,6 +60,12 @@ private:
   void onStatus(const ControllerStatus::ConstPtr& msg)
   {
     const bool on_ground = msg->state == ControllerStatus::STATE_IDLE;
+    // In flight, detection waits for the surface (the operator validates the candidate there;
+    // during the climb and the approach the detector would only take the VO's processor).
+    const bool on_surface = !on_ground && msg->on_surface;
+    if (on_surface != on_surface_ && !on_surface && !accepted_)
+      clearAccumulation();
+    on_surface_ = on_surface;
     if (on_ground == on_ground_)
       return;
     on_ground_ = on_ground;
@@ -77,7 +83,7 @@ private:
       track(*msg);
       return;
     }
-    if (accepted_ || (!on_ground_ && !params_.detect_in_flight))
+    if (accepted_ || (!on_ground_ && !(params_.detect_in_flight && on_surface_)))
       return;
     geometry_msgs::TransformStamped T_M_C_msg;
     try
@@ -220,13 +226,24 @@ private:
       res.message = error + ": nothing sent";
       return true;
     }
-    std::string answer;
-    res.success = controller_->setSurface(srv.request, &answer, params_.set_surface_timeout_s);
-    res.message = params_.controller_node + ": " + answer;
+    if (params_.accept_sets_surface)
+    {
+      std::string answer;
+      res.success = controller_->setSurface(srv.request, &answer, params_.set_surface_timeout_s);
+      res.message = params_.controller_node + ": " + answer;
+    }
+    else
+    {
+      // An anchor: the planned surface stays, the structure only holds the localization.
+      res.success = true;
+      res.message = "anchored on the structure, the surface unchanged";
+    }
     if (res.success)
     {
       accepted_ = true;
-      publish("accepted (stand-off " + std::to_string(standoff_m) + " m): " + candidate_.status);
+      publish(params_.accept_sets_surface ? "accepted (stand-off " + std::to_string(standoff_m) +
+                                                " m): " + candidate_.status
+                                          : "anchored: " + candidate_.status);
       if (params_.track_accepted_structure)
       {
         tracker_ = std::make_unique<detection::StructureTracker>(
@@ -296,7 +313,8 @@ private:
   Eigen::Vector3d forward_M_ = Eigen::Vector3d::UnitX();
   ros::Time last_stamp_;
   int frames_ = 0;
-  bool on_ground_ = true;  // until the controller says otherwise (none on a bench test)
+  bool on_ground_ = true;    // until the controller says otherwise (none on a bench test)
+  bool on_surface_ = false;  // in flight, on the surface (the controller's status)
   bool accepted_ = false;
   SurfaceCandidate candidate_;
 };

@@ -41,6 +41,8 @@ void readDetectorConfig(const ParamReader& params, detection::StructureDetector:
   params.read("detector/min_facade_width_m", &c.min_facade_width_m);
   params.read("detector/min_facade_height_m", &c.min_facade_height_m);
   params.read("detector/max_facade_angle_deg", &c.max_facade_angle_deg);
+  params.read("detector/facade_max_points", &c.facade_max_points);
+  params.read("detector/facade_relief_m", &c.facade_relief_m);
   params.read("detector/facade_layer_search_m", &c.facade_layer_search_m);
   params.read("detector/facade_front_layer_share", &c.facade_front_layer_share);
   const std::string error = detection::validate(c);
@@ -59,6 +61,7 @@ void readTrackerConfig(const ParamReader& params, detection::StructureTracker::C
   params.read("tracker/gate_m", &c.gate_m);
   params.read("tracker/max_range_m", &c.max_range_m);
   params.read("tracker/floor_clearance_m", &c.floor_clearance_m);
+  params.read("tracker/facade_margin_m", &c.facade_margin_m);
   int max_points = static_cast<int>(c.max_points), min_points = static_cast<int>(c.min_points);
   params.read("tracker/max_points", &max_points);
   params.read("tracker/min_points", &min_points);
@@ -76,6 +79,7 @@ void readTrackerConfig(const ParamReader& params, detection::StructureTracker::C
   params.read("tracker/unobserved_std_m", &c.unobserved_std_m);
   params.read("tracker/max_correction_m", &c.max_correction_m);
   params.read("tracker/max_rms_m", &c.max_rms_m);
+  params.read("tracker/max_rms_detection_ratio", &c.max_rms_detection_ratio);
   const std::string error = detection::validate(c);
   if (!error.empty())
   {
@@ -144,6 +148,7 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   params.read("cylinder_bottom_offset_m", &p.cylinder_bottom_offset_m);
   params.read("plane_standoff_m", &p.plane_standoff_m);
   params.read("detect_in_flight", &p.detect_in_flight);
+  params.read("accept_sets_surface", &p.accept_sets_surface);
   params.read("tf_timeout_s", &p.tf_timeout_s);
   params.read("map_frame", &p.map_frame);
   params.read("points_topic", &p.points_topic);
@@ -172,6 +177,10 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   requireNonEmpty(params, "controller_node", p.controller_node);
   requireNonEmpty(params, "base_frame", p.base_frame);
   requireNonEmpty(params, "position_fix_topic", p.position_fix_topic);
+  if (!p.accept_sets_surface && !p.track_accepted_structure)
+    throw ParameterError("parameter " + params.resolved("accept_sets_surface") + " is false and " +
+                         params.resolved("track_accepted_structure") +
+                         " too: Accept would do nothing");
   readDetectorConfig(params, &p.detector);
   readTrackerConfig(params, &p.tracker);
   return p;
@@ -250,6 +259,7 @@ detection::StructureTracker toStructureTracker(const SurfaceCandidate& c,
     fit.u1 = eigen(c.u1);
     fit.width_m = c.width;
     fit.height_m = c.plane_height;
+    fit.quality.rms_residual_m = c.rms_residual;
     return detection::StructureTracker(fit, config);
   }
   throw std::invalid_argument("no structure to track: " + c.status);

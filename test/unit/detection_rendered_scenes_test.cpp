@@ -166,8 +166,7 @@ TEST(RenderedScenes, DISABLED_FacadeOfTheSceneWithoutPillar)
 // the front: what the MAV would meet.
 void expectMezzanineFront(const Eigen::Vector3d& base_M)
 {
-  const View view =
-      look(kSource + "/config/scenes/warehouse.yaml", 4, base_M, kPi / 2.0, "plane");
+  const View view = look(kSource + "/config/scenes/warehouse.yaml", 4, base_M, kPi / 2.0, "plane");
   const DetectionResult result =
       StructureDetector().detectFacade(view.cloud_M, view.sensor_M, view.forward_M);
   std::cout << "  from (" << base_M.transpose() << "): " << result.summary << "\n";

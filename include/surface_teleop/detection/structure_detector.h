@@ -130,6 +130,10 @@ struct StructureDetectorConfig
   // The facade is the front layer of what stands within facade_layer_search_m of the dominant
   // vertical plane: the nearest face with at least facade_front_layer_share of the points of
   // the fullest one (a mezzanine's edge before the racks a metre behind it).
+  int facade_max_points = 15000;  // the facade's fit sub-samples the structure to this many
+  // The facade's depth relief (RMS, m): added in quadrature to the RMS a good fit may show (a
+  // flat wall: 0; a mezzanine's front, its beam before the columns and the railing: 0.1).
+  double facade_relief_m = 0.0;
   double facade_layer_search_m = 1.5;
   double facade_front_layer_share = 0.3;
 };

@@ -35,9 +35,12 @@ struct StructureTrackerConfig
   double gate_m = 0.3;             // a point farther from the model is not the structure
   double max_range_m = 8.0;        // from the sensor: farther stereo points are too noisy
   double floor_clearance_m = 0.3;  // a point lower above the structure's floor is the floor
-  std::size_t max_points = 4000;   // evenly sub-sampled beyond this
-  std::size_t min_points = 150;    // fewer on the structure: no fix
-  double huber_m = 0.03;           // residuals beyond are down-weighted (Huber)
+  // A facade's points are taken within its fitted extent plus this margin each way (what was
+  // seen of it when accepted; a wide facade continues beyond).
+  double facade_margin_m = 2.0;
+  std::size_t max_points = 4000;  // evenly sub-sampled beyond this
+  std::size_t min_points = 150;   // fewer on the structure: no fix
+  double huber_m = 0.03;          // residuals beyond are down-weighted (Huber)
   int iterations = 6;
   double point_sigma_m = 0.03;     // one point's noise at the inspection distance
   double independent_points = 50;  // correlated stereo errors: at most this many count
@@ -48,6 +51,10 @@ struct StructureTrackerConfig
   double unobserved_std_m = 100.0;
   double max_correction_m = 0.25;  // a larger one: the estimate or the model is wrong
   double max_rms_m = 0.06;         // RMS distance of the used points to the model after the fit
+  // A facade's: max_rms_m or this times the detection's own RMS when larger: a facade that is
+  // not one flat face (a mezzanine's beam, columns and railing) fits no better in flight than
+  // when it was found. (A pillar's section is modelled: max_rms_m.)
+  double max_rms_detection_ratio = 1.3;
 };
 
 // Empty when valid; otherwise names the first bad field.
@@ -101,8 +108,9 @@ private:
   double yaw_rad_ = 0.0;      // square pillar: a face's normal
   Eigen::Vector3d normal_M_ = Eigen::Vector3d::UnitX();  // facade
   Eigen::Vector3d along_M_ = Eigen::Vector3d::UnitY();   // facade
-  double half_width_m_ = 0.0;                            // facade
-  double half_height_m_ = 0.0;                           // facade
+  double max_rms_m_ = 0.0;  // max_rms_m, for a facade at least its detection's RMS times the ratio
+  double half_width_m_ = 0.0;   // facade
+  double half_height_m_ = 0.0;  // facade
 };
 
 }  // namespace detection

@@ -29,6 +29,10 @@ struct CylinderDetectorParams
   double cylinder_bottom_offset_m = 1.0;
   double plane_standoff_m = 4.0;  // the paper's plane: 4 m in front of the mezzanine
   bool detect_in_flight = false;  // the paper activates it before take-off
+  // Accept sets the controller's surface at the stand-off from the structure (true), or only
+  // anchors the localization on it (false: the planned surface stays; with tracking on, the
+  // structure's position fixes keep the estimate where it was when the structure was accepted).
+  bool accept_sets_surface = true;
   double tf_timeout_s = 0.2;
   std::string map_frame = "map";
   std::string points_topic = "/stereo/points";
