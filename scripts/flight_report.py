@@ -232,6 +232,21 @@ def structure_and_map(run_dir, timeline, scene, origin, structure="pillar"):
     return result
 
 
+def candidate_fields(detection):
+    """What every accepted candidate reports: its fit, what was rejected before it, the surface
+    the controller then flew, and the sim time of the detect phase (from the operator's start
+    to the candidate on the panel)."""
+    c = detection["candidate"]
+    return {
+        "inlier_share": c["inlier_share"],
+        "rms_residual_m": c["rms_residual_m"],
+        "status": c["status"],
+        "rejected_before": len(detection.get("rejected", [])),
+        "accepted_surface": detection["accepted_surface"],
+        "detect_phase_s": float(detection["candidate_seen"] - detection["detect_start"]),
+    }
+
+
 def facade_detection_metrics(detection, planned):
     """The accepted facade against the surface planned around the true structure (the
     evaluator's surface, at the detector's stand-off from it): the offset along its normal of
@@ -250,12 +265,7 @@ def facade_detection_metrics(detection, planned):
         "angle_error_deg": float(math.degrees(math.acos(min(1.0, abs(float(c_normal @ normal)))))),
         "seen_width_m": c.get("width_m", 0.0),
         "seen_height_m": c.get("plane_height_m", 0.0),
-        "inlier_share": c["inlier_share"],
-        "rms_residual_m": c["rms_residual_m"],
-        "status": c["status"],
-        "rejected_before": len(detection.get("rejected", [])),
-        "accepted_surface": detection["accepted_surface"],
-        "detect_phase_s": float(detection["candidate_seen"] - detection["detect_start"]),
+        **candidate_fields(detection),
     }
 
 
@@ -273,15 +283,9 @@ def detection_metrics(detection, truth):
         # The detected floor (the axis point's height) against the structure's true bottom: the
         # virtual cylinder's fences move with it.
         "floor_error_m": float(c["axis_point"][2] - truth["structure_truth"]["bottom_m"]),
-        "inlier_share": c["inlier_share"],
-        "rms_residual_m": c["rms_residual_m"],
-        "status": c["status"],
-        "rejected_before": len(detection.get("rejected", [])),
-        "accepted_surface": detection["accepted_surface"],
-        # Sim time from the first stereo cloud to the candidate, and of the whole detect phase
-        # (from the operator's start to the candidate on the panel).
-        "detect_phase_s": float(detection["candidate_seen"] - detection["detect_start"]),
+        **candidate_fields(detection),
     }
+    # Sim time from the first stereo cloud to the candidate.
     if detection.get("first_cloud_stamp") is not None:
         out["time_to_candidate_s"] = float(c["stamp"] - detection["first_cloud_stamp"])
     return out
