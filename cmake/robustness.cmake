@@ -3,7 +3,7 @@
 # parameters in documented ranges (doc/benchmarks.md, "Robustness").
 find_package(yaml-cpp REQUIRED)
 surface_teleop_core_library(robustness SOURCES src/robustness/closed_loop_mission.cpp
-                            LIBS surface_teleop_sim surface_teleop_control yaml-cpp)
+                            LIBS surface_teleop_sim surface_teleop_control surface_teleop_evaluation yaml-cpp)
 target_compile_definitions(surface_teleop_robustness PUBLIC
                            SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

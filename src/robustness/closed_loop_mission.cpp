@@ -1,5 +1,7 @@
 #include "surface_teleop/robustness/closed_loop_mission.h"
 
+#include "surface_teleop/evaluation/reference_surface.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -43,20 +45,6 @@ double number(const YAML::Node& node, const std::string& key, const std::string&
   {
     throw std::runtime_error(where + "/" + key + " must be a number");
   }
-}
-
-double required(const YAML::Node& node, const std::string& key, const std::string& where)
-{
-  child(node, key, where);
-  return number(node, key, where, 0.0);
-}
-
-Eigen::Vector3d vector3(const YAML::Node& node, const std::string& key, const std::string& where)
-{
-  const YAML::Node value = child(node, key, where);
-  if (!value.IsSequence() || value.size() != 3)
-    throw std::runtime_error(where + "/" + key + " must be a list of 3 numbers");
-  return Eigen::Vector3d(value[0].as<double>(), value[1].as<double>(), value[2].as<double>());
 }
 
 control::OrientationMode orientation(const std::string& name, const std::string& where)
@@ -151,42 +139,59 @@ Scenario loadScenario(const std::string& path)
   return s;
 }
 
+namespace
+{
+evaluation::SurfaceDescription describe(const control::SurfaceSpec& s)
+{
+  evaluation::SurfaceDescription d;
+  d.type = s.type == control::SurfaceType::kCylinder ? "cylinder"
+           : s.type == control::SurfaceType::kPlane  ? "plane"
+                                                     : "tunnel";
+  d.point = s.point;
+  d.radius_m = s.radius_m;
+  d.height_m = s.height_m;
+  d.u1 = s.u1;
+  d.u2 = s.u2;
+  d.width1_m = s.width1_m;
+  d.width2_m = s.width2_m;
+  d.u_axis = s.u_axis;
+  d.length_m = s.length_m;
+  d.width_bottom_m = s.width_bottom_m;
+  d.width_top_m = s.width_top_m;
+  return d;
+}
+}  // namespace
+
 control::SurfaceSpec loadSurface(const std::string& path)
 {
-  const YAML::Node n = child(loadFile(path), "surface", path);
-  const std::string where = path + ": surface";
+  // flight_evaluator's parser (it names the file and the key); the controller's check on top.
+  evaluation::SurfaceDescription d;
+  try
+  {
+    d = evaluation::loadSurfaceFile(path);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    throw std::runtime_error(e.what());
+  }
   control::SurfaceSpec s;
-  const std::string type = child(n, "type", where).as<std::string>();
-  s.point = vector3(n, "point", where);
-  if (type == "cylinder")
-  {
-    s.type = control::SurfaceType::kCylinder;
-    s.radius_m = required(n, "radius", where);
-    s.height_m = required(n, "height", where);
-  }
-  else if (type == "plane")
-  {
-    s.type = control::SurfaceType::kPlane;
-    s.u1 = vector3(n, "u1", where);
-    s.u2 = vector3(n, "u2", where);
-    s.width1_m = required(n, "width1", where);
-    s.width2_m = required(n, "width2", where);
-  }
-  else if (type == "tunnel")
-  {
-    s.type = control::SurfaceType::kTunnel;
-    s.u_axis = vector3(n, "u_axis", where);
-    s.length_m = required(n, "length", where);
-    s.width_bottom_m = required(n, "width_bottom", where);
-    s.width_top_m = required(n, "width_top", where);
-    s.height_m = required(n, "height", where);
-  }
-  else
-    throw std::runtime_error(where + "/type must be cylinder, plane or tunnel (got '" + type +
-                             "')");
+  s.type = d.type == "cylinder" ? control::SurfaceType::kCylinder
+           : d.type == "plane"  ? control::SurfaceType::kPlane
+                                : control::SurfaceType::kTunnel;
+  s.point = d.point;
+  s.radius_m = d.radius_m;
+  s.height_m = d.height_m;
+  s.u1 = d.u1;
+  s.u2 = d.u2;
+  s.width1_m = d.width1_m;
+  s.width2_m = d.width2_m;
+  s.u_axis = d.u_axis;
+  s.length_m = d.length_m;
+  s.width_bottom_m = d.width_bottom_m;
+  s.width_top_m = d.width_top_m;
   const std::string why = control::validate(s);
   if (!why.empty())
-    throw std::runtime_error(where + ": " + why);
+    throw std::runtime_error(path + ": surface: " + why);
   return s;
 }
 
@@ -203,8 +208,9 @@ MissionResult flyMission(const Scenario& scenario, const control::SurfaceSpec& s
   std::string reason;
   if (!controller.setSurface(surface, &reason))
     return MissionResult{false, reason};
-  // The evaluator's own surface (flight_evaluator): the bare geometry, no anticipation.
-  const control::SurfacePtr evaluator_surface = control::makeSurface(surface);
+  // flight_evaluator's own geometry, written apart from the controller's: the bench does not
+  // grade the controller with its own distance.
+  const evaluation::ReferenceSurface evaluator_surface(describe(surface));
 
   MissionResult result;
   std::vector<Sample> samples;
@@ -292,7 +298,7 @@ MissionResult flyMission(const Scenario& scenario, const control::SurfaceSpec& s
         }
       }
       if (has_output)
-        samples.push_back(Sample{now, evaluator_surface->distance(vehicle.state().position_m),
+        samples.push_back(Sample{now, evaluator_surface.distance(vehicle.state().position_m),
                                  output.subplane, !output.active_edges.empty()});
     }
 
