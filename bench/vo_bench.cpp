@@ -5,8 +5,9 @@
 // at the true first pose, as it does in flight from the mission's initial pose. Targets
 // (issue): ATE RMSE <= 5 cm, end drift <= 0.5 % of the distance, rotation drift <= 0.5
 // deg/min; median <= 10 ms and p99 <= 20 ms per pair on one core.
-//   bench_vo [--out DIR] [--only NAME]
-// DIR receives <name>_gt.tum and <name>_est.tum (`evo_ape tum DIR/x_gt.tum DIR/x_est.tum`).
+//   bench_vo [--out DIR [--frames]] [--only NAME]
+// DIR receives <name>_gt.tum and <name>_est.tum (`evo_ape tum DIR/x_gt.tum DIR/x_est.tum`),
+// with --frames also <name>_frames.csv (per pair: state, tracks, inliers, keyframe, CPU time).
 // The missions' trajectories are read from test/data/trajectories/<name>.tum when present
 // (base_link in the mission's map frame), else analytic look-alikes are flown.
 #include "surface_teleop/odometry/stereo_odometry.h"
@@ -255,12 +256,25 @@ double percentile(std::vector<double> v, double p)
 int main(int argc, char** argv)
 {
   std::string out_dir, only;
+  bool frames_csv = false;  // --frames: <out>/<name>_frames.csv, one row per pair
   for (int i = 1; i < argc; ++i)
   {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
       out_dir = argv[++i];
     else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
       only = argv[++i];
+    else if (!std::strcmp(argv[i], "--frames"))
+      frames_csv = true;
+    else
+    {
+      std::fprintf(stderr, "usage: bench_vo [--out DIR [--frames]] [--only NAME]\n");
+      return 2;
+    }
+  }
+  if (frames_csv && out_dir.empty())
+  {
+    std::fprintf(stderr, "bench_vo: --frames needs --out DIR\n");
+    return 2;
   }
   cv::setNumThreads(1);  // the budget is for one core
 
@@ -305,6 +319,12 @@ int main(int argc, char** argv)
     int lost = 0;
     std::uint32_t keyframes = 0;
     std::string first_reason;
+    std::ofstream frames;
+    if (frames_csv && !out_dir.empty())
+    {
+      frames.open(out_dir + "/" + seq.name + "_frames.csv");
+      frames << "stamp_s,state,features_tracked,inliers,keyframe_id,cpu_ms,reason\n";
+    }
     for (const odometry::StampedPose& truth : seq.ground_truth.poses())
     {
       // As in flight: the first frame, and the first after a LOST one, are anchored on the
@@ -317,6 +337,10 @@ int main(int argc, char** argv)
           vo.process(truth.stamp_s, frame.left, frame.right);
       cpu_ms.push_back(threadCpuMs() - cpu0);
       wall_ms.push_back(result.processing_time_ms);
+      if (frames.is_open())
+        frames << truth.stamp_s << ',' << static_cast<int>(result.state) << ','
+               << result.features_tracked << ',' << result.inliers << ',' << result.keyframe_id
+               << ',' << cpu_ms.back() << ",\"" << result.reason << "\"\n";
       if (result.state == odometry::StereoOdometry::State::kOk)
       {
         estimate.append(truth.stamp_s, result.T_M_B);
