@@ -73,6 +73,8 @@ use_zero_velocity: true
 zero_velocity_std_mps: 0.02
 zero_velocity_period_s: 0.1
 zero_velocity_gate_probability: 0.999
+# A run of this many refused on the ground: the estimate runs away; velocity reset to 0 (0: never)
+zero_velocity_reset_after_rejections: 5
 
 use_attitude: false
 attitude_tilt_std_rad: 0.05

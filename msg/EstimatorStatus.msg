@@ -18,6 +18,7 @@ float32 velocity_std_mps           # largest velocity standard deviation
 uint32 vo_resets                   # pose reset to the VO's after a run of rejected VO poses
 uint32 vo_reanchor_requests        # VO asked to re-anchor on the estimate (~vo_reanchor)
 uint32 vo_fused_without_height     # VO poses refused whole, fused without their z (height sensors hold it)
+uint32 zero_velocity_resets        # on the ground, zero velocity refused in a row: velocity reset to 0
 uint32 position_fixes_accepted     # position fixes against the structure (~position_fix_topic)
 uint32 position_fixes_rejected     # chi-square gate or too old for the buffer
 geometry_msgs/Vector3 vo_drift_m   # the VO's estimated drift: its position minus the estimate's

@@ -342,5 +342,21 @@ void resetPose(const Vector3d& position_m, const Eigen::Quaterniond& orientation
   P.block<3, 3>(I::kAttitude, I::kAttitude) = local.block<3, 3>(3, 3);
 }
 
+void resetVelocity(double velocity_std_mps, double accel_bias_std_mps2, FilterState* state)
+{
+  FilterState& s = *state;
+  s.velocity_mps.setZero();
+  ErrorCovariance& P = s.covariance;
+  for (const int block : {I::kVelocity, I::kAccelBias})
+  {
+    P.middleRows<3>(block).setZero();
+    P.middleCols<3>(block).setZero();
+  }
+  P.block<3, 3>(I::kVelocity, I::kVelocity) =
+      velocity_std_mps * velocity_std_mps * Matrix3d::Identity();
+  P.block<3, 3>(I::kAccelBias, I::kAccelBias) =
+      accel_bias_std_mps2 * accel_bias_std_mps2 * Matrix3d::Identity();
+}
+
 }  // namespace estimation
 }  // namespace surface_teleop

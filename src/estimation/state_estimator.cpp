@@ -90,6 +90,7 @@ void StateEstimator::initialize(const Eigen::Vector3d& position_m, double yaw_ra
   last_fix_accepted_t_s_ = kNever;
   vo_reported_lost_ = false;
   consecutive_vo_rejections_ = 0;
+  consecutive_zero_velocity_refusals_ = 0;
   vo_reanchor_pending_ = false;
   vo_noise_inflation_ = 1.0;
 }
@@ -318,6 +319,8 @@ UpdateStatus StateEstimator::fuseNew(Event* event, FilterState* state)
     event->accepted = true;
     if (event->kind == Kind::kPositionFix)
       last_fix_accepted_t_s_ = std::max(last_fix_accepted_t_s_, event->t_s);
+    if (event->kind == Kind::kZeroVelocity)
+      consecutive_zero_velocity_refusals_ = 0;
     if (event->kind == Kind::kLaser || event->kind == Kind::kBaro)
       last_height_accepted_t_s_ = std::max(last_height_accepted_t_s_, event->t_s);
     if (vo)
@@ -351,6 +354,18 @@ UpdateStatus StateEstimator::fuseNew(Event* event, FilterState* state)
     return UpdateStatus::kAccepted;
   }
   ++counters.rejected_gate;
+  if (event->kind == Kind::kZeroVelocity)
+  {
+    if (config_.zero_velocity_reset_after_rejections <= 0 ||
+        ++consecutive_zero_velocity_refusals_ < config_.zero_velocity_reset_after_rejections)
+      return UpdateStatus::kRejectedGate;
+    consecutive_zero_velocity_refusals_ = 0;
+    event->kind = Kind::kZeroVelocityReset;
+    applyMeasurement(*event, false, state);
+    event->accepted = true;
+    ++counters_.zero_velocity_resets;
+    return UpdateStatus::kReset;
+  }
   if (!vo || vo_reported_lost_)
     return UpdateStatus::kRejectedGate;
   ++consecutive_vo_rejections_;
@@ -448,6 +463,9 @@ UpdateOutcome StateEstimator::applyMeasurement(const Event& event, bool gated,
     case Kind::kVoDriftReset:
       resetVoDrift(state);
       return UpdateOutcome{true, 0.0};
+    case Kind::kZeroVelocityReset:
+      resetVelocity(c.zero_velocity_std_mps, c.initial_accel_bias_std_mps2, state);
+      return UpdateOutcome{true, 0.0};
     case Kind::kImu:
       break;
   }
@@ -509,6 +527,7 @@ MeasurementCounters& StateEstimator::countersOf(Kind kind)
     case Kind::kBaro:
       return counters_.baro;
     case Kind::kZeroVelocity:
+    case Kind::kZeroVelocityReset:
       return counters_.zero_velocity;
     case Kind::kAttitude:
       return counters_.attitude;
@@ -642,6 +661,8 @@ std::string validate(const StateEstimator::Config& c)
       .finite("takeoff_z_m", c.takeoff_z_m)
       .positive("zero_velocity_std_mps", c.zero_velocity_std_mps)
       .positive("zero_velocity_period_s", c.zero_velocity_period_s)
+      .inRange("zero_velocity_reset_after_rejections", c.zero_velocity_reset_after_rejections, 0,
+               1000)
       .positive("attitude_tilt_std_rad", c.attitude_tilt_std_rad)
       .positive("position_fix_max_std_m", c.position_fix_max_std_m)
       .positive("position_fix_std_floor_m", c.position_fix_std_floor_m)

@@ -64,6 +64,7 @@ void readEstimatorConfig(const ParamReader& params, estimation::StateEstimator::
   params.read("zero_velocity_std_mps", &c.zero_velocity_std_mps);
   params.read("zero_velocity_period_s", &c.zero_velocity_period_s);
   params.read("zero_velocity_gate_probability", &c.zero_velocity_gate_probability);
+  params.read("zero_velocity_reset_after_rejections", &c.zero_velocity_reset_after_rejections);
   params.read("use_attitude", &c.use_attitude);
   params.read("attitude_tilt_std_rad", &c.attitude_tilt_std_rad);
   params.read("attitude_gate_probability", &c.attitude_gate_probability);
@@ -230,6 +231,7 @@ void toStatusMsg(const estimation::StateEstimator& estimator, double now_s, Esti
   msg->vo_resets = c.vo_resets;
   msg->vo_fused_without_height = c.vo_fused_without_height;
   msg->vo_reanchor_requests = c.vo_reanchor_requests;
+  msg->zero_velocity_resets = c.zero_velocity_resets;
   msg->position_fixes_accepted = c.position_fix.accepted;
   msg->position_fixes_rejected = c.position_fix.rejected();
   const estimation::FilterState& s = estimator.state();

@@ -589,6 +589,86 @@ TEST(StateEstimator, GivenTheVehicleOnTheGroundThenZeroVelocityHoldsItsPosition)
   EXPECT_GT(floating_errors.max_position_error_m, 10.0 * grounded_errors.max_position_error_m);
 }
 
+TEST(StateEstimator, GivenAnEstimateRunningAwayWhenTheVehicleIsOnTheGroundThenZeroVelocityStopsIt)
+{
+  // Given a vehicle standing on the floor for 40 s whose VO, for its first 10 s, reports it
+  // accelerating to 0.5 m/s along x (the filter ends up following it: a velocity it is sure
+  // of), then stands still where it got to and re-anchors on the estimate whenever asked, as
+  // the flight status says "on the ground": the state after a failsafe
+  // landing on a wrong estimate. (In the tunnel mission on VO, 2026-12-17, the estimate ran
+  // 1.4 km away in the 95 s after such a landing, with a velocity error growing at 0.3 m/s^2;
+  // this synthetic case does not reproduce that growth, only the refusals.)
+  se::SyntheticFlight::Config ground_config;
+  ground_config.manoeuvres = false;
+  ground_config.start_m = Eigen::Vector3d(1.0, 2.0, 0.0);
+  ground_config.duration_s = 40.0;
+  const se::SyntheticFlight ground(ground_config);
+  std::vector<se::SensorEvent> events = se::simulateSensors(ground, se::SensorSimulationConfig{});
+  constexpr double kLandedS = 10.0;
+  const auto wrong_x = [](double t) { return t < 5.0 ? 0.05 * t * t : 1.25 + 0.5 * (t - 5.0); };
+  for (se::SensorEvent& e : events)
+    if (e.type == Type::kVo)
+      e.vo.position_m.x() += wrong_x(std::min(e.vo.t_s, kLandedS));
+  // When the estimator gets the on-ground status from then on
+  const auto land = [&](se::StateEstimator* estimator, double* speed_at_landing_mps,
+                        Eigen::Vector3d* position_at_15_m)
+  {
+    std::uint32_t requests = 0;
+    std::vector<se::SensorEvent> flown = events;  // the re-anchoring rewrites its VO poses
+    return fly(flown, estimator,
+               [&, estimator, speed_at_landing_mps, position_at_15_m](double t_s)
+               {
+                 if (t_s >= kLandedS && *speed_at_landing_mps == 0.0)
+                 {
+                   *speed_at_landing_mps = estimator->state().velocity_mps.norm();
+                   estimator->setOnGround(true);
+                 }
+                 if (std::abs(t_s - 15.0) < 0.005)
+                   *position_at_15_m = estimator->state().position_m;
+                 if (t_s < kLandedS || estimator->counters().vo_reanchor_requests == requests)
+                   return;
+                 // Re-anchored: the VO's later poses start from the estimate's position.
+                 requests = estimator->counters().vo_reanchor_requests;
+                 const Eigen::Vector3d anchor = estimator->state().position_m;
+                 for (se::SensorEvent& e : flown)
+                   if (e.type == Type::kVo && e.vo.t_s > t_s + 0.1)
+                     e.vo.position_m = anchor;
+               });
+  };
+  se::StateEstimator::Config config;
+  se::StateEstimator estimator(config);
+  double speed_at_landing_mps = 0.0;
+  Eigen::Vector3d position_at_15_m = Eigen::Vector3d::Zero();
+  land(&estimator, &speed_at_landing_mps, &position_at_15_m);
+  const se::EstimatorCounters& c = estimator.counters();
+  const double moved_m = (estimator.state().position_m - position_at_15_m).norm();
+  // and without the reset
+  config.zero_velocity_reset_after_rejections = 0;
+  se::StateEstimator without(config);
+  double speed_without_mps = 0.0;
+  Eigen::Vector3d position_without_at_15_m = Eigen::Vector3d::Zero();
+  land(&without, &speed_without_mps, &position_without_at_15_m);
+  const double moved_without_m = (without.state().position_m - position_without_at_15_m).norm();
+  std::printf(
+      "[ figures  ] on the ground with a wrong %.2f m/s: %.3f m/s after 30 s, moved %.2f m in "
+      "the last 25 s (zero-velocity updates %u accepted, %u refused, %u resets); without the "
+      "reset %.3f m/s, moved %.2f m (%u accepted, %u refused)\n",
+      speed_at_landing_mps, estimator.state().velocity_mps.norm(), moved_m,
+      c.zero_velocity.accepted, c.zero_velocity.rejected_gate, c.zero_velocity_resets,
+      without.state().velocity_mps.norm(), moved_without_m,
+      without.counters().zero_velocity.accepted, without.counters().zero_velocity.rejected_gate);
+  // Then the estimate was running away; a run of refused zero-velocity updates resets its
+  // velocity once, and every later one is accepted
+  EXPECT_GT(speed_at_landing_mps, 0.3);
+  EXPECT_EQ(c.zero_velocity_resets, 1u);
+  EXPECT_EQ(c.zero_velocity.rejected_gate,
+            static_cast<unsigned>(se::StateEstimator::Config{}.zero_velocity_reset_after_rejections));
+  EXPECT_LT(estimator.state().velocity_mps.norm(), 0.03);
+  EXPECT_LT(moved_m, 0.05);
+  // where without the reset the gate refuses them for seconds
+  EXPECT_GT(without.counters().zero_velocity.rejected_gate, 20u);
+}
+
 namespace
 {
 // A vehicle standing still with roll 0.1 rad: its noise-free IMU samples at 100 Hz.

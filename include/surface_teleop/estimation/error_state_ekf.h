@@ -156,6 +156,11 @@ LinearizedMeasurement<2> tiltMeasurement(const FilterState& state,
 void resetPose(const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation,
                const Matrix6d& covariance_xyz_rxyz, FilterState* state);
 
+// Sets the velocity to zero with standard deviation velocity_std_mps and the accelerometer
+// bias's uncertainty back to accel_bias_std_mps2 (its value kept), and drops their
+// correlations with the rest of the state: the filter was sure of a velocity that was wrong.
+void resetVelocity(double velocity_std_mps, double accel_bias_std_mps2, FilterState* state);
+
 // Rotation-vector maps of SO(3) (Sola eq. 101 and 105).
 Eigen::Quaterniond quaternionExp(const Eigen::Vector3d& rotation_vector);
 Eigen::Vector3d quaternionLog(const Eigen::Quaterniond& q);

@@ -111,6 +111,7 @@ struct EstimatorCounters
   std::uint32_t vo_resets = 0;
   std::uint32_t vo_reanchor_requests = 0;
   std::uint32_t vo_fused_without_height = 0;  // of vo.accepted: refused whole, fused without z
+  std::uint32_t zero_velocity_resets = 0;     // zero_velocity_reset_after_rejections reached
   std::uint32_t imu_samples = 0;
   std::uint32_t imu_out_of_order = 0;  // not later than the previous sample: dropped
 };
@@ -177,6 +178,11 @@ public:
     double zero_velocity_std_mps = 0.02;
     double zero_velocity_period_s = 0.1;
     double zero_velocity_gate_probability = 0.999;
+    // On the ground the autopilot's status is a fact: a run of this many zero-velocity updates
+    // refused by the gate means the estimate is running away (a velocity it is sure of and
+    // wrong, after a landing on dead reckoning), and the velocity is reset to zero with
+    // zero_velocity_std_mps and the accelerometer bias's uncertainty to its initial one. 0: never.
+    int zero_velocity_reset_after_rejections = 5;
 
     // The autopilot's roll and pitch, off by default: its filter is not independent of our
     // IMU and the VO observes the attitude far better.
@@ -259,7 +265,8 @@ private:
     kZeroVelocity,
     kAttitude,
     kPositionFix,
-    kVoDriftReset  // the VO was asked to re-anchor on the estimate: its drift starts again at 0
+    kVoDriftReset,  // the VO was asked to re-anchor on the estimate: its drift starts again at 0
+    kZeroVelocityReset  // on the ground, zero velocity refused in a row: the velocity is reset
   };
   struct Event
   {
@@ -321,6 +328,7 @@ private:
   double vo_lost_t_s_ = 0.0;
   int consecutive_vo_rejections_ = 0;
   int consecutive_vo_height_refusals_ = 0;  // VO poses in a row fused without their z
+  int consecutive_zero_velocity_refusals_ = 0;
   bool vo_reanchor_pending_ = false;        // asked the VO to re-anchor, no VO pose accepted since
   double vo_noise_inflation_ = 1.0;
   EstimatorCounters counters_;
