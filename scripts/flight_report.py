@@ -232,6 +232,28 @@ def structure_and_map(run_dir, timeline, scene, origin, structure="pillar"):
     return result
 
 
+def clearance(run_dir, scene, origin):
+    """The flight's clearance to the scene (tools/map_accuracy on truth.tum, cached in
+    clearance.json): base_link's least signed distance to any object but the floor (negative:
+    inside it; the simulator has no collisions), where, and the share of the poses under 0.3 m.
+    None without a ground-truth trajectory."""
+    truth = os.path.join(run_dir, "truth.tum")
+    if not os.path.exists(truth) or os.path.getsize(truth) == 0:
+        return None
+    cache = os.path.join(run_dir, "clearance.json")
+    if os.path.exists(cache) and os.path.getmtime(cache) >= os.path.getmtime(truth):
+        with open(cache) as f:
+            return json.load(f)
+    cmd = [map_accuracy_tool(), "--scene", scene, "--origin", origin, "--trajectory", truth]
+    done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=600)
+    if done.returncode != 0:
+        raise ValueError(done.stderr.strip() or "map_accuracy failed")
+    result = json.loads(done.stdout)["clearance"]
+    with open(cache, "w") as f:
+        json.dump(result, f, indent=1)
+    return result
+
+
 def candidate_fields(detection):
     """What every accepted candidate reports: its fit, what was rejected before it, the surface
     the controller then flew, and the sim time of the detect phase (from the operator's start
@@ -535,6 +557,15 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
         if "rms_m" in truth:
             metrics["map"] = {k: truth[k] for k in ("vertices", "rms_m", "within_5cm", "views",
                                                     "seen_samples", "coverage_5cm", "by_object", "ply")}
+    try:
+        flight_clearance = clearance(run_dir, scene, scenario)
+        if flight_clearance is not None:
+            metrics["clearance"] = flight_clearance
+    except (OSError, ValueError) as e:
+        # A scenario that is not one of the scene's origins, or the tool not built: the rest of
+        # the report stands.
+        metrics["clearance_error"] = str(e)
+        print("flight_report: no clearance: %s" % e, file=sys.stderr)
     localization = localization_report.compute(run_dir, (t0, t1))
     if localization is not None:
         metrics["localization"] = localization_report.public(localization)
@@ -670,6 +701,10 @@ def summary_markdown(metrics, title):
         ("vertical velocity RMS error", "%.3f m/s" % v["vertical_rms_mps"], "-"),
         ("fence activations", "%d" % metrics["fence_activations"], "-"),
     ]
+    if "clearance" in metrics:
+        c = metrics["clearance"]
+        rows.append(("least clearance of base_link to the scene (floor excluded; < 0: inside it)",
+                     "%.2f m (%s, t = %.1f s)" % (c["min_m"], c["object"], c["t_s"]), "-"))
     if "transitions" in metrics:
         rows.append(("plane transitions (each counted once; sub-plane switches)",
                      "%d (%d)" % (metrics["transitions"]["count"], metrics["transitions"]["subplane_switches"]), "-"))

@@ -499,6 +499,31 @@ double Scene::distance(const Eigen::Vector3d& p_m, const std::string& object_pre
   return best;
 }
 
+double Scene::clearance(const Eigen::Vector3d& p_m, const std::string& skip_prefix,
+                        std::string* object) const
+{
+  double best = std::numeric_limits<double>::infinity();
+  const Face* nearest = nullptr;
+  for (const Face& face : faces_)
+    if (skip_prefix.empty() || object_names_[face.object].rfind(skip_prefix, 0) != 0)
+    {
+      const double d = distanceToFace(face, p_m);
+      if (d < best)
+      {
+        best = d;
+        nearest = &face;
+      }
+    }
+  if (!nearest)
+    return best;
+  if (object)
+    *object = object_names_[nearest->object];
+  // Behind the nearest face of a convex solid: inside it.
+  const bool inside =
+      !nearest->double_sided && (p_m - nearest->corners_m.front()).dot(nearest->normal) < 0.0;
+  return inside ? -best : best;
+}
+
 double Scene::shade(const Eigen::Vector3d& normal) const
 {
   return lighting_.ambient +

@@ -2,12 +2,15 @@
 // against the simulated scene's true geometry (mapping_evaluation): the vertices' RMS distance
 // to the nearest true surface, and the share of the inspected structure's surface the camera saw
 // along the flown trajectory that has a vertex within 5 cm; and the structure's true axis and
-// radius, for the detector's error. No ROS: run by scripts/flight_report.py.
+// radius, for the detector's error; and the flight's clearance: the least signed distance of
+// base_link along the trajectory to the scene's objects but the floor (negative: inside one).
+// No ROS: run by scripts/flight_report.py.
 //
-//   map_accuracy --scene FILE --origin NAME [--ply FILE --trajectory truth.tum]
+//   map_accuracy --scene FILE --origin NAME [--trajectory truth.tum [--ply FILE]]
 //                [--structure pillar] [--max-depth 6.0] [--view-period 1.0]
+//                [--clearance-period 0.05] [--clearance-skip floor] [--clearance-margin 0.3]
 //
-// Without --ply only the structure's truth. Prints one JSON object on stdout; exits 1 with a
+// Without --trajectory only the structure's truth; without --ply no map figures. Prints one JSON object on stdout; exits 1 with a
 // message on stderr on bad input.
 #include "surface_teleop/mapping/map_export.h"
 #include "surface_teleop/mapping/mapping_evaluation.h"
@@ -31,7 +34,8 @@ using namespace surface_teleop;
 
 // base_link poses of a TUM file (t x y z qx qy qz qw), one every period_s at most. A partial
 // last line (the recorder still writing) is skipped; any other malformed line is an error.
-std::vector<Eigen::Isometry3d> readTum(const std::string& path, double period_s)
+std::vector<Eigen::Isometry3d> readTum(const std::string& path, double period_s,
+                                       std::vector<double>* stamps_s = nullptr)
 {
   std::ifstream in(path);
   if (!in)
@@ -58,6 +62,8 @@ std::vector<Eigen::Isometry3d> readTum(const std::string& path, double period_s)
     if (t - last_t < period_s)
       continue;
     last_t = t;
+    if (stamps_s)
+      stamps_s->push_back(t);
     Eigen::Isometry3d T_M_B = Eigen::Isometry3d::Identity();
     T_M_B.translation() = Eigen::Vector3d(x, y, z);
     T_M_B.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
@@ -70,8 +76,12 @@ std::vector<Eigen::Isometry3d> readTum(const std::string& path, double period_s)
 
 int run(int argc, char** argv)
 {
-  std::map<std::string, std::string> args = {
-      {"--structure", "pillar"}, {"--max-depth", "6.0"}, {"--view-period", "1.0"}};
+  std::map<std::string, std::string> args = {{"--structure", "pillar"},
+                                             {"--max-depth", "6.0"},
+                                             {"--view-period", "1.0"},
+                                             {"--clearance-period", "0.05"},
+                                             {"--clearance-skip", "floor"},
+                                             {"--clearance-margin", "0.3"}};
   if ((argc - 1) % 2 != 0)
     throw std::runtime_error("arguments come in --name value pairs (see the file's header)");
   for (int i = 1; i + 1 < argc; i += 2)
@@ -79,12 +89,16 @@ int run(int argc, char** argv)
   for (const char* required : {"--scene", "--origin"})
     if (!args.count(required))
       throw std::runtime_error(std::string("missing ") + required + " (see the file's header)");
-  if (args.count("--ply") != args.count("--trajectory"))
-    throw std::runtime_error("--ply and --trajectory go together");
+  if (args.count("--ply") && !args.count("--trajectory"))
+    throw std::runtime_error("--ply needs --trajectory (the views of the coverage)");
   const double max_depth_m = std::stod(args["--max-depth"]);
   const double period_s = std::stod(args["--view-period"]);
-  if (!(max_depth_m > 0.0) || !(period_s > 0.0))
-    throw std::runtime_error("--max-depth and --view-period must be > 0");
+  const double clearance_period_s = std::stod(args["--clearance-period"]);
+  const double clearance_margin_m = std::stod(args["--clearance-margin"]);
+  if (!(max_depth_m > 0.0) || !(period_s > 0.0) || !(clearance_period_s > 0.0) ||
+      !(clearance_margin_m >= 0.0))
+    throw std::runtime_error(
+        "--max-depth, --view-period and --clearance-period must be > 0, --clearance-margin >= 0");
 
   auto scene =
       std::make_shared<const sim::Scene>(sim::loadScene(args["--scene"], args["--origin"]));
@@ -111,6 +125,35 @@ int run(int argc, char** argv)
       std::printf("%s{\"object\": \"%s\", \"vertices\": %zu, \"rms_m\": %.5f}", i ? ", " : "",
                   a.by_object[i].object.c_str(), a.by_object[i].vertices, a.by_object[i].rms_m);
     std::printf("]");
+  }
+  if (args.count("--trajectory"))
+  {
+    // The flight's clearance: base_link's signed distance to the nearest object (the floor,
+    // which the MAV stands on, skipped), and how long it was under the margin.
+    std::vector<double> stamps_s;
+    const std::vector<Eigen::Isometry3d> poses =
+        readTum(args["--trajectory"], clearance_period_s, &stamps_s);
+    double min_m = INFINITY, min_t_s = 0.0;
+    std::string min_object, object;
+    std::size_t under_margin = 0;
+    for (std::size_t i = 0; i < poses.size(); ++i)
+    {
+      const double c = scene->clearance(poses[i].translation(), args["--clearance-skip"], &object);
+      under_margin += c < clearance_margin_m;
+      if (c < min_m)
+      {
+        min_m = c;
+        min_t_s = stamps_s[i];
+        min_object = object;
+      }
+    }
+    if (!std::isfinite(min_m))
+      throw std::runtime_error("no scene object is left for the clearance (--clearance-skip)");
+    std::printf(
+        ",\n  \"clearance\": {\"min_m\": %.4f, \"t_s\": %.3f, \"object\": \"%s\", \"skip\": "
+        "\"%s\", \"margin_m\": %.3f, \"poses\": %zu, \"share_under_margin\": %.5f}",
+        min_m, min_t_s, min_object.c_str(), args["--clearance-skip"].c_str(), clearance_margin_m,
+        poses.size(), static_cast<double>(under_margin) / static_cast<double>(poses.size()));
   }
   mapping::VerticalStructure truth;
   if (mapping::verticalStructure(*scene, args["--structure"], &truth))

@@ -102,6 +102,16 @@ class MissionCheck(unittest.TestCase):
                              "the MAV went further from the surface than allowed")
         self.assertLessEqual(d["max_outside_bounds_m"], rospy.get_param("~max_outside_bounds_m", 0.10),
                              "the MAV left the surface's bounds")
+        # The simulator has no collisions: the evaluator checks the true trajectory against the
+        # scene (every shipped surface keeps 0.45 m from it, an M100's rotor tips reach 0.5 m).
+        self.assertIn("clearance", metrics, "no clearance to the scene: %s" %
+                      metrics.get("clearance_error", "no ground-truth trajectory"))
+        c = metrics["clearance"]
+        rospy.loginfo("%s: least clearance to the scene %.2f m (%s at %.1f s)", metrics["scenario"],
+                      c["min_m"], c["object"], c["t_s"])
+        self.assertGreaterEqual(c["min_m"], rospy.get_param("~min_clearance_m", 0.25),
+                                "the MAV came closer to the structure than min_clearance_m (%s at "
+                                "%.1f s)" % (c["object"], c["t_s"]))
         if rospy.has_param("~min_estimate_under_5cm"):
             # The control loop on its own: the surface it flies, from the estimate it flies on.
             self.assertGreaterEqual(metrics["distance_from_estimate"]["under_5cm"],

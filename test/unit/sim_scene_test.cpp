@@ -69,6 +69,40 @@ TEST(SceneTest, DistanceToAFaceIsToItsPlaneInsideAndToItsBorderOutside)
   EXPECT_TRUE(std::isinf(scene.distance(Eigen::Vector3d::Zero(), "pillar")));
 }
 
+TEST(SceneTest, ClearanceIsNegativeInsideASolidAndSkipsTheNamedObjects)
+{
+  // Given a 2 m cube on a floor slab, and a rectangle (no inside)
+  Scene scene;
+  BoxSpec box;
+  box.name = "crate";
+  box.center_m = Eigen::Vector3d(0.0, 0.0, 1.0);
+  box.size_m = Eigen::Vector3d(2.0, 2.0, 2.0);
+  scene.addBox(box);
+  BoxSpec floor;
+  floor.name = "floor";
+  floor.center_m = Eigen::Vector3d(0.0, 0.0, -0.1);
+  floor.size_m = Eigen::Vector3d(20.0, 20.0, 0.2);
+  scene.addBox(floor);
+  RectangleSpec sign;
+  sign.name = "sign";
+  sign.center_m = Eigen::Vector3d(5.0, 0.0, 1.0);
+  sign.axis_u = Eigen::Vector3d::UnitY();
+  sign.axis_v = Eigen::Vector3d::UnitZ();
+  scene.addRectangle(sign);
+  std::string object;
+  // Then outside the cube the clearance is the distance to it, inside it is negative
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(1.5, 0.0, 1.0), "floor", &object), 0.5, 1e-12);
+  EXPECT_EQ(object, "crate");
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(0.8, 0.1, 1.2), "floor", &object), -0.2, 1e-12);
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(1.3, 1.4, 1.0), "floor"), std::hypot(0.3, 0.4),
+              1e-12);
+  // the floor counts unless skipped, and a rectangle is passed on either side at a distance
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(-5.0, 0.0, 0.15)), 0.15, 1e-12);
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(5.2, 0.0, 1.0), "floor", &object), 0.2, 1e-12);
+  EXPECT_EQ(object, "sign");
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(4.7, 0.0, 1.0), "floor"), 0.3, 1e-12);
+}
+
 TEST(SceneTest, PillarStandsAtTheCylinderMissionOrigin)
 {
   const Scene scene = loadScene(kWarehouse, "cylinder");
