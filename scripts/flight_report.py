@@ -234,8 +234,9 @@ def structure_and_map(run_dir, timeline, scene, origin, structure="pillar"):
 
 def clearance(run_dir, scene, origin):
     """The flight's clearance to the scene (tools/map_accuracy on truth.tum, cached in
-    clearance.json): base_link's least signed distance to any object but the floor (negative:
-    inside it; the simulator has no collisions), where, and the share of the poses under 0.3 m.
+    clearance.json): base_link's least signed distance to the scene's faces above the floor and
+    its markings (negative: inside a solid; the simulator has no collisions), where, and the
+    share of the poses under 0.3 m.
     None without a ground-truth trajectory."""
     truth = os.path.join(run_dir, "truth.tum")
     if not os.path.exists(truth) or os.path.getsize(truth) == 0:
@@ -703,7 +704,7 @@ def summary_markdown(metrics, title):
     ]
     if "clearance" in metrics:
         c = metrics["clearance"]
-        rows.append(("least clearance of base_link to the scene (floor excluded; < 0: inside it)",
+        rows.append(("least clearance of base_link to the scene (above the floor; < 0: inside a solid)",
                      "%.2f m (%s, t = %.1f s)" % (c["min_m"], c["object"], c["t_s"]), "-"))
     if "transitions" in metrics:
         rows.append(("plane transitions (each counted once; sub-plane switches)",

@@ -499,13 +499,13 @@ double Scene::distance(const Eigen::Vector3d& p_m, const std::string& object_pre
   return best;
 }
 
-double Scene::clearance(const Eigen::Vector3d& p_m, const std::string& skip_prefix,
-                        std::string* object) const
+double Scene::clearance(const Eigen::Vector3d& p_m, double min_height_m, std::string* object) const
 {
   double best = std::numeric_limits<double>::infinity();
   const Face* nearest = nullptr;
   for (const Face& face : faces_)
-    if (skip_prefix.empty() || object_names_[face.object].rfind(skip_prefix, 0) != 0)
+    if (std::any_of(face.corners_m.begin(), face.corners_m.end(),
+                    [min_height_m](const Eigen::Vector3d& c) { return c.z() >= min_height_m; }))
     {
       const double d = distanceToFace(face, p_m);
       if (d < best)

@@ -3,12 +3,14 @@
 // to the nearest true surface, and the share of the inspected structure's surface the camera saw
 // along the flown trajectory that has a vertex within 5 cm; and the structure's true axis and
 // radius, for the detector's error; and the flight's clearance: the least signed distance of
-// base_link along the trajectory to the scene's objects but the floor (negative: inside one).
+// base_link along the trajectory to the scene's faces that reach above --clearance-min-height
+// (the floor and its markings do not; negative: inside a solid).
 // No ROS: run by scripts/flight_report.py.
 //
 //   map_accuracy --scene FILE --origin NAME [--trajectory truth.tum [--ply FILE]]
 //                [--structure pillar] [--max-depth 6.0] [--view-period 1.0]
-//                [--clearance-period 0.05] [--clearance-skip floor] [--clearance-margin 0.3]
+//                [--clearance-period 0.05] [--clearance-min-height 0.02]
+//                [--clearance-margin 0.3]
 //
 // Without --trajectory only the structure's truth; without --ply no map figures. Prints one JSON object on stdout; exits 1 with a
 // message on stderr on bad input.
@@ -80,7 +82,7 @@ int run(int argc, char** argv)
                                              {"--max-depth", "6.0"},
                                              {"--view-period", "1.0"},
                                              {"--clearance-period", "0.05"},
-                                             {"--clearance-skip", "floor"},
+                                             {"--clearance-min-height", "0.02"},
                                              {"--clearance-margin", "0.3"}};
   if ((argc - 1) % 2 != 0)
     throw std::runtime_error("arguments come in --name value pairs (see the file's header)");
@@ -128,8 +130,9 @@ int run(int argc, char** argv)
   }
   if (args.count("--trajectory"))
   {
-    // The flight's clearance: base_link's signed distance to the nearest object (the floor,
-    // which the MAV stands on, skipped), and how long it was under the margin.
+    // The flight's clearance: base_link's signed distance to the nearest face above the floor
+    // (which the MAV stands on), and how long it was under the margin.
+    const double min_height_m = std::stod(args["--clearance-min-height"]);
     std::vector<double> stamps_s;
     const std::vector<Eigen::Isometry3d> poses =
         readTum(args["--trajectory"], clearance_period_s, &stamps_s);
@@ -138,7 +141,7 @@ int run(int argc, char** argv)
     std::size_t under_margin = 0;
     for (std::size_t i = 0; i < poses.size(); ++i)
     {
-      const double c = scene->clearance(poses[i].translation(), args["--clearance-skip"], &object);
+      const double c = scene->clearance(poses[i].translation(), min_height_m, &object);
       under_margin += c < clearance_margin_m;
       if (c < min_m)
       {
@@ -148,11 +151,11 @@ int run(int argc, char** argv)
       }
     }
     if (!std::isfinite(min_m))
-      throw std::runtime_error("no scene object is left for the clearance (--clearance-skip)");
+      throw std::runtime_error("no scene face reaches above --clearance-min-height");
     std::printf(
-        ",\n  \"clearance\": {\"min_m\": %.4f, \"t_s\": %.3f, \"object\": \"%s\", \"skip\": "
-        "\"%s\", \"margin_m\": %.3f, \"poses\": %zu, \"share_under_margin\": %.5f}",
-        min_m, min_t_s, min_object.c_str(), args["--clearance-skip"].c_str(), clearance_margin_m,
+        ",\n  \"clearance\": {\"min_m\": %.4f, \"t_s\": %.3f, \"object\": \"%s\", \"min_height_m\": "
+        "%.3f, \"margin_m\": %.3f, \"poses\": %zu, \"share_under_margin\": %.5f}",
+        min_m, min_t_s, min_object.c_str(), min_height_m, clearance_margin_m,
         poses.size(), static_cast<double>(under_margin) / static_cast<double>(poses.size()));
   }
   mapping::VerticalStructure truth;

@@ -69,9 +69,9 @@ TEST(SceneTest, DistanceToAFaceIsToItsPlaneInsideAndToItsBorderOutside)
   EXPECT_TRUE(std::isinf(scene.distance(Eigen::Vector3d::Zero(), "pillar")));
 }
 
-TEST(SceneTest, ClearanceIsNegativeInsideASolidAndSkipsTheNamedObjects)
+TEST(SceneTest, ClearanceIsNegativeInsideASolidAndSkipsWhatLiesOnTheFloor)
 {
-  // Given a 2 m cube on a floor slab, and a rectangle (no inside)
+  // Given a 2 m cube on a floor slab with a marking painted on it, and a rectangle (no inside)
   Scene scene;
   BoxSpec box;
   box.name = "crate";
@@ -89,18 +89,26 @@ TEST(SceneTest, ClearanceIsNegativeInsideASolidAndSkipsTheNamedObjects)
   sign.axis_u = Eigen::Vector3d::UnitY();
   sign.axis_v = Eigen::Vector3d::UnitZ();
   scene.addRectangle(sign);
+  RectangleSpec marking;
+  marking.name = "marking";
+  marking.center_m = Eigen::Vector3d(-5.0, 0.0, 0.003);
+  scene.addRectangle(marking);
+  constexpr double kAboveTheFloor = 0.02;
   std::string object;
   // Then outside the cube the clearance is the distance to it, inside it is negative
-  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(1.5, 0.0, 1.0), "floor", &object), 0.5, 1e-12);
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(1.5, 0.0, 1.0), kAboveTheFloor, &object), 0.5, 1e-12);
   EXPECT_EQ(object, "crate");
-  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(0.8, 0.1, 1.2), "floor", &object), -0.2, 1e-12);
-  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(1.3, 1.4, 1.0), "floor"), std::hypot(0.3, 0.4),
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(0.8, 0.1, 1.2), kAboveTheFloor, &object), -0.2, 1e-12);
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(1.3, 1.4, 1.0), kAboveTheFloor), std::hypot(0.3, 0.4),
               1e-12);
-  // the floor counts unless skipped, and a rectangle is passed on either side at a distance
-  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(-5.0, 0.0, 0.15)), 0.15, 1e-12);
-  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(5.2, 0.0, 1.0), "floor", &object), 0.2, 1e-12);
+  // the floor and its marking count only below the height (a MAV standing on them is not in
+  // contact with a structure), and a rectangle is passed on either side at a distance
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(-5.0, 0.0, 0.15), -1.0, &object), 0.147, 1e-12);
+  EXPECT_EQ(object, "marking");
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(-5.0, 0.0, 0.15), kAboveTheFloor), 4.0, 1e-12);
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(5.2, 0.0, 1.0), kAboveTheFloor, &object), 0.2, 1e-12);
   EXPECT_EQ(object, "sign");
-  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(4.7, 0.0, 1.0), "floor"), 0.3, 1e-12);
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(4.7, 0.0, 1.0), kAboveTheFloor), 0.3, 1e-12);
 }
 
 TEST(SceneTest, PillarStandsAtTheCylinderMissionOrigin)

@@ -209,13 +209,12 @@ public:
   // Distance from p_m to the nearest face whose object's name starts with `object_prefix`
   // (every face when empty); +inf when no face matches. Brute force over the faces.
   double distance(const Eigen::Vector3d& p_m, const std::string& object_prefix = "") const;
-  // Signed distance from p_m to the nearest face of the objects whose name does not start
-  // with `skip_prefix` (none skipped when empty): negative when p_m is behind that face of a
-  // solid (inside a box or a cylinder; rectangles have no inside). The flight's clearance to
-  // the structures. `object`, when given, receives the nearest object's name. +inf when no
-  // face is left. Brute force over the faces.
-  double clearance(const Eigen::Vector3d& p_m, const std::string& skip_prefix = "",
-                   std::string* object = nullptr) const;
+  // Signed distance from p_m to the nearest face that reaches above `min_height_m` (faces
+  // wholly below it, the floor and the markings painted on it, are skipped): negative when p_m
+  // is behind that face of a solid (inside a box or a cylinder; rectangles have no inside).
+  // The flight's clearance to the structures. `object`, when given, receives the nearest
+  // object's name. +inf when no face is left. Brute force over the faces.
+  double clearance(const Eigen::Vector3d& p_m, double min_height_m, std::string* object = nullptr) const;
 
 private:
   int textureIndex(const TextureSpec& spec);
