@@ -55,6 +55,9 @@ vo_noise_inflation_decay: 0.95
 vo_max_noise_inflation: 1000.0
 vo_timeout_s: 0.3
 lost_timeout_s: 3.0
+# This many VO LOST episodes within the window: DEGRADED (hold), LOST after lost_timeout_s (0: off)
+vo_flicker_max_losses: 5
+vo_flicker_window_s: 5.0
 imu_timeout_s: 0.5
 
 use_laser: true

@@ -89,6 +89,7 @@ void StateEstimator::initialize(const Eigen::Vector3d& position_m, double yaw_ra
   last_vo_accepted_t_s_ = kNever;
   last_fix_accepted_t_s_ = kNever;
   vo_reported_lost_ = false;
+  vo_loss_starts_s_.clear();
   consecutive_vo_rejections_ = 0;
   consecutive_zero_velocity_refusals_ = 0;
   vo_reanchor_pending_ = false;
@@ -240,6 +241,16 @@ void StateEstimator::reportVoState(double t_s, bool lost)
 {
   if (lost)
   {
+    if (!vo_reported_lost_ && config_.vo_flicker_max_losses > 0)
+    {
+      // A new LOST episode: counted over the flicker window.
+      while (!vo_loss_starts_s_.empty() &&
+             vo_loss_starts_s_.front() < t_s - config_.vo_flicker_window_s)
+        vo_loss_starts_s_.pop_front();
+      if (static_cast<int>(vo_loss_starts_s_.size()) + 1 == config_.vo_flicker_max_losses)
+        vo_flicker_since_s_ = t_s;
+      vo_loss_starts_s_.push_back(t_s);
+    }
     vo_lost_t_s_ = vo_reported_lost_ ? std::max(vo_lost_t_s_, t_s) : t_s;
     vo_reported_lost_ = true;
   }
@@ -585,11 +596,29 @@ Health StateEstimator::health(double now_s) const
   const double age_s = voAge(now_s);
   if (age_s > config_.lost_timeout_s)
     return Health::kLost;
+  const double flicker_s = voFlickerDuration(now_s);
+  if (flicker_s > config_.lost_timeout_s)
+    return Health::kLost;
   // A LOST frame or two (a blur, a bland view) are bridged by the IMU: only a VO silent for
-  // vo_timeout_s degrades the health, whatever the VO says of itself.
-  if (age_s > config_.vo_timeout_s)
+  // vo_timeout_s, or one that keeps losing its track, degrades the health.
+  if (age_s > config_.vo_timeout_s || flicker_s >= 0.0)
     return Health::kDegraded;
   return Health::kOk;
+}
+
+int StateEstimator::voLossesInWindow(double now_s) const
+{
+  return static_cast<int>(std::count_if(
+      vo_loss_starts_s_.begin(), vo_loss_starts_s_.end(), [&](double t_s)
+      { return t_s >= now_s - config_.vo_flicker_window_s && t_s <= now_s; }));
+}
+
+double StateEstimator::voFlickerDuration(double now_s) const
+{
+  if (config_.vo_flicker_max_losses <= 0 ||
+      voLossesInWindow(now_s) < config_.vo_flicker_max_losses)
+    return -1.0;
+  return now_s - vo_flicker_since_s_;
 }
 
 std::string StateEstimator::healthReason(double now_s) const
@@ -610,6 +639,17 @@ std::string StateEstimator::healthReason(double now_s) const
   {
     std::snprintf(reason, sizeof(reason), "%s %.2f s (lost_timeout_s %.2f)", what, age_s,
                   config_.lost_timeout_s);
+    return reason;
+  }
+  const double flicker_s = voFlickerDuration(now_s);
+  if (flicker_s >= 0.0)
+  {
+    std::snprintf(reason, sizeof(reason),
+                  "the VO lost its track %d times in %.1f s (vo_flicker_max_losses %d), for %.2f "
+                  "s%s",
+                  voLossesInWindow(now_s), config_.vo_flicker_window_s,
+                  config_.vo_flicker_max_losses, flicker_s,
+                  flicker_s > config_.lost_timeout_s ? " (lost_timeout_s)" : "");
     return reason;
   }
   if (age_s > config_.vo_timeout_s)
@@ -661,6 +701,8 @@ std::string validate(const StateEstimator::Config& c)
       .finite("takeoff_z_m", c.takeoff_z_m)
       .positive("zero_velocity_std_mps", c.zero_velocity_std_mps)
       .positive("zero_velocity_period_s", c.zero_velocity_period_s)
+      .inRange("vo_flicker_max_losses", c.vo_flicker_max_losses, 0, 1000)
+      .positive("vo_flicker_window_s", c.vo_flicker_window_s)
       .inRange("zero_velocity_reset_after_rejections", c.zero_velocity_reset_after_rejections, 0,
                1000)
       .positive("attitude_tilt_std_rad", c.attitude_tilt_std_rad)

@@ -47,6 +47,8 @@ void readEstimatorConfig(const ParamReader& params, estimation::StateEstimator::
   params.read("vo_max_noise_inflation", &c.vo_max_noise_inflation);
   params.read("vo_timeout_s", &c.vo_timeout_s);
   params.read("lost_timeout_s", &c.lost_timeout_s);
+  params.read("vo_flicker_max_losses", &c.vo_flicker_max_losses);
+  params.read("vo_flicker_window_s", &c.vo_flicker_window_s);
   params.read("imu_timeout_s", &c.imu_timeout_s);
   params.read("use_laser", &c.use_laser);
   params.read("laser_noise_m", &c.laser_noise_m);

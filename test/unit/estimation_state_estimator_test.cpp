@@ -473,6 +473,47 @@ TEST(StateEstimator, GivenOneLostVoFrameThenStillOkButAVoSilentForTheTimeoutDegr
   EXPECT_TRUE(dropout.healthIs(se::Health::kOk, 31.3, 70.0));
 }
 
+TEST(StateEstimator, GivenAVoLosingItsTrackEveryHalfSecondThenDegradedThenLostAndOkWhenItStops)
+{
+  // Given a VO that reports LOST for one frame every 0.5 s from 35 s to 45 s, tracking (and its
+  // poses fused) in between: the tunnel mission's VO over the wagon's bland paint, re-anchored
+  // 19 times in 4 s while the estimate went 0.6 m off across the wagon
+  se::StateEstimator::Config config;
+  se::StateEstimator estimator(config);
+  std::string reason_at_38;
+  const Trace trace = fly(nominalEvents(), &estimator,
+                          [&estimator, &reason_at_38](double t_s)
+                          {
+                            const double k = (t_s - 35.0) / 0.5;
+                            if (t_s >= 35.0 && t_s < 45.0 && std::abs(k - std::round(k)) < 1e-6)
+                              estimator.reportVoState(t_s, true);
+                            if (std::abs(t_s - 38.0) < 1e-6)
+                              reason_at_38 = estimator.healthReason(t_s);
+                          });
+  // Then OK until the vo_flicker_max_losses-th loss (37 s), DEGRADED (the controller holds),
+  // LOST lost_timeout_s later (it lands), and OK again once the window holds fewer losses
+  const double fifth_loss_s = 35.0 + 0.5 * (config.vo_flicker_max_losses - 1);
+  EXPECT_TRUE(trace.healthIs(se::Health::kOk, 30.0, fifth_loss_s - 0.01));
+  EXPECT_TRUE(trace.healthIs(se::Health::kDegraded, fifth_loss_s + 0.01,
+                             fifth_loss_s + config.lost_timeout_s - 0.01));
+  EXPECT_TRUE(trace.healthIs(se::Health::kLost, fifth_loss_s + config.lost_timeout_s + 0.01, 45.0));
+  const double last_in_window_s = 44.5 - 0.5 * (config.vo_flicker_max_losses - 1);
+  EXPECT_TRUE(trace.healthIs(se::Health::kOk, last_in_window_s + config.vo_flicker_window_s + 0.01,
+                             70.0));
+  EXPECT_NE(reason_at_38.find("vo_flicker_max_losses"), std::string::npos) << reason_at_38;
+  // and off, the same VO keeps the health OK (each pose after a loss is fused)
+  config.vo_flicker_max_losses = 0;
+  se::StateEstimator off(config);
+  const Trace ignored = fly(nominalEvents(), &off,
+                            [&off](double t_s)
+                            {
+                              const double k = (t_s - 35.0) / 0.5;
+                              if (t_s >= 35.0 && t_s < 45.0 && std::abs(k - std::round(k)) < 1e-6)
+                                off.reportVoState(t_s, true);
+                            });
+  EXPECT_TRUE(ignored.healthIs(se::Health::kOk, 30.0, 70.0));
+}
+
 TEST(StateEstimator, GivenTheVoLostForFortySecondsThenTheLaserHoldsTheHeight)
 {
   // Given no VO in [20, 60) s, the laser and the barometer on

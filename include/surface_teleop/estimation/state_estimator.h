@@ -151,6 +151,13 @@ public:
     double vo_max_noise_inflation = 1000.0;
     double vo_timeout_s = 0.3;    // OK while a VO update was accepted this recently
     double lost_timeout_s = 3.0;  // LOST after this long without one
+    // A VO that keeps losing its track and coming back (bland paint: a few dozen corners, each
+    // re-start from the estimate, whose poses chain small errors into metres) is not a
+    // localization: vo_flicker_max_losses LOST episodes within vo_flicker_window_s make the
+    // health DEGRADED (the controller holds), and LOST (it lands) when that lasts
+    // lost_timeout_s. 0: off.
+    int vo_flicker_max_losses = 5;
+    double vo_flicker_window_s = 5.0;
     // LOST when the last IMU sample is older: no estimate at all. Above the simulator's 0.1 s
     // catch-up bursts (and a loaded computer's scheduling): a late sample is not a lost IMU.
     double imu_timeout_s = 0.5;
@@ -298,6 +305,10 @@ private:
   void prune();
   MeasurementCounters& countersOf(Kind kind);
   Matrix6d voNoise(const Matrix6d& covariance) const;
+  // The VO's LOST episodes that started within vo_flicker_window_s before now_s.
+  int voLossesInWindow(double now_s) const;
+  // How long the VO has been flickering (vo_flicker_max_losses reached), -1 when it is not.
+  double voFlickerDuration(double now_s) const;
 
   Config config_;
   ErrorStateEkf ekf_;
@@ -325,6 +336,8 @@ private:
   double last_fix_accepted_t_s_ = -1e300;
   double last_height_accepted_t_s_ = -1e300;  // laser or barometer
   bool vo_reported_lost_ = false;
+  std::deque<double> vo_loss_starts_s_;  // stamps of the VO's LOST episodes, the window's
+  double vo_flicker_since_s_ = 0.0;      // the loss that made the window reach the maximum
   double vo_lost_t_s_ = 0.0;
   int consecutive_vo_rejections_ = 0;
   int consecutive_vo_height_refusals_ = 0;  // VO poses in a row fused without their z
