@@ -609,14 +609,13 @@ Health StateEstimator::health(double now_s) const
 int StateEstimator::voLossesInWindow(double now_s) const
 {
   return static_cast<int>(std::count_if(
-      vo_loss_starts_s_.begin(), vo_loss_starts_s_.end(), [&](double t_s)
-      { return t_s >= now_s - config_.vo_flicker_window_s && t_s <= now_s; }));
+      vo_loss_starts_s_.begin(), vo_loss_starts_s_.end(),
+      [&](double t_s) { return t_s >= now_s - config_.vo_flicker_window_s && t_s <= now_s; }));
 }
 
 double StateEstimator::voFlickerDuration(double now_s) const
 {
-  if (config_.vo_flicker_max_losses <= 0 ||
-      voLossesInWindow(now_s) < config_.vo_flicker_max_losses)
+  if (config_.vo_flicker_max_losses <= 0 || voLossesInWindow(now_s) < config_.vo_flicker_max_losses)
     return -1.0;
   return now_s - vo_flicker_since_s_;
 }

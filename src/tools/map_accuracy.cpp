@@ -12,8 +12,8 @@
 //                [--clearance-period 0.05] [--clearance-min-height 0.02]
 //                [--clearance-margin 0.3]
 //
-// Without --trajectory only the structure's truth; without --ply no map figures. Prints one JSON object on stdout; exits 1 with a
-// message on stderr on bad input.
+// Without --trajectory only the structure's truth; without --ply no map figures. Prints one JSON
+// object on stdout; exits 1 with a message on stderr on bad input.
 #include "surface_teleop/mapping/map_export.h"
 #include "surface_teleop/mapping/mapping_evaluation.h"
 #include "surface_teleop/sim/stereo_renderer.h"
@@ -78,12 +78,10 @@ std::vector<Eigen::Isometry3d> readTum(const std::string& path, double period_s,
 
 int run(int argc, char** argv)
 {
-  std::map<std::string, std::string> args = {{"--structure", "pillar"},
-                                             {"--max-depth", "6.0"},
-                                             {"--view-period", "1.0"},
-                                             {"--clearance-period", "0.05"},
-                                             {"--clearance-min-height", "0.02"},
-                                             {"--clearance-margin", "0.3"}};
+  std::map<std::string, std::string> args = {
+      {"--structure", "pillar"},          {"--max-depth", "6.0"},
+      {"--view-period", "1.0"},           {"--clearance-period", "0.05"},
+      {"--clearance-min-height", "0.02"}, {"--clearance-margin", "0.3"}};
   if ((argc - 1) % 2 != 0)
     throw std::runtime_error("arguments come in --name value pairs (see the file's header)");
   for (int i = 1; i + 1 < argc; i += 2)
@@ -153,10 +151,11 @@ int run(int argc, char** argv)
     if (!std::isfinite(min_m))
       throw std::runtime_error("no scene face reaches above --clearance-min-height");
     std::printf(
-        ",\n  \"clearance\": {\"min_m\": %.4f, \"t_s\": %.3f, \"object\": \"%s\", \"min_height_m\": "
+        ",\n  \"clearance\": {\"min_m\": %.4f, \"t_s\": %.3f, \"object\": \"%s\", "
+        "\"min_height_m\": "
         "%.3f, \"margin_m\": %.3f, \"poses\": %zu, \"share_under_margin\": %.5f}",
-        min_m, min_t_s, min_object.c_str(), min_height_m, clearance_margin_m,
-        poses.size(), static_cast<double>(under_margin) / static_cast<double>(poses.size()));
+        min_m, min_t_s, min_object.c_str(), min_height_m, clearance_margin_m, poses.size(),
+        static_cast<double>(under_margin) / static_cast<double>(poses.size()));
   }
   mapping::VerticalStructure truth;
   if (mapping::verticalStructure(*scene, args["--structure"], &truth))

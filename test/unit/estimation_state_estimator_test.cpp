@@ -498,8 +498,8 @@ TEST(StateEstimator, GivenAVoLosingItsTrackEveryHalfSecondThenDegradedThenLostAn
                              fifth_loss_s + config.lost_timeout_s - 0.01));
   EXPECT_TRUE(trace.healthIs(se::Health::kLost, fifth_loss_s + config.lost_timeout_s + 0.01, 45.0));
   const double last_in_window_s = 44.5 - 0.5 * (config.vo_flicker_max_losses - 1);
-  EXPECT_TRUE(trace.healthIs(se::Health::kOk, last_in_window_s + config.vo_flicker_window_s + 0.01,
-                             70.0));
+  EXPECT_TRUE(
+      trace.healthIs(se::Health::kOk, last_in_window_s + config.vo_flicker_window_s + 0.01, 70.0));
   EXPECT_NE(reason_at_38.find("vo_flicker_max_losses"), std::string::npos) << reason_at_38;
   // and off, the same VO keeps the health OK (each pose after a loss is fused)
   config.vo_flicker_max_losses = 0;
@@ -702,8 +702,9 @@ TEST(StateEstimator, GivenAnEstimateRunningAwayWhenTheVehicleIsOnTheGroundThenZe
   // velocity once, and every later one is accepted
   EXPECT_GT(speed_at_landing_mps, 0.3);
   EXPECT_EQ(c.zero_velocity_resets, 1u);
-  EXPECT_EQ(c.zero_velocity.rejected_gate,
-            static_cast<unsigned>(se::StateEstimator::Config{}.zero_velocity_reset_after_rejections));
+  EXPECT_EQ(
+      c.zero_velocity.rejected_gate,
+      static_cast<unsigned>(se::StateEstimator::Config{}.zero_velocity_reset_after_rejections));
   EXPECT_LT(estimator.state().velocity_mps.norm(), 0.03);
   EXPECT_LT(moved_m, 0.05);
   // where without the reset the gate refuses them for seconds

@@ -342,7 +342,7 @@ private:
   int consecutive_vo_rejections_ = 0;
   int consecutive_vo_height_refusals_ = 0;  // VO poses in a row fused without their z
   int consecutive_zero_velocity_refusals_ = 0;
-  bool vo_reanchor_pending_ = false;        // asked the VO to re-anchor, no VO pose accepted since
+  bool vo_reanchor_pending_ = false;  // asked the VO to re-anchor, no VO pose accepted since
   double vo_noise_inflation_ = 1.0;
   EstimatorCounters counters_;
 };

@@ -214,7 +214,8 @@ public:
   // is behind that face of a solid (inside a box or a cylinder; rectangles have no inside).
   // The flight's clearance to the structures. `object`, when given, receives the nearest
   // object's name. +inf when no face is left. Brute force over the faces.
-  double clearance(const Eigen::Vector3d& p_m, double min_height_m, std::string* object = nullptr) const;
+  double clearance(const Eigen::Vector3d& p_m, double min_height_m,
+                   std::string* object = nullptr) const;
 
 private:
   int textureIndex(const TextureSpec& spec);
