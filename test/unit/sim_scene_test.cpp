@@ -98,7 +98,8 @@ TEST(SceneTest, ClearanceIsNegativeInsideASolidAndSkipsWhatLiesOnTheFloor)
   // Then outside the cube the clearance is the distance to it, inside it is negative
   EXPECT_NEAR(scene.clearance(Eigen::Vector3d(1.5, 0.0, 1.0), kAboveTheFloor, &object), 0.5, 1e-12);
   EXPECT_EQ(object, "crate");
-  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(0.8, 0.1, 1.2), kAboveTheFloor, &object), -0.2, 1e-12);
+  EXPECT_NEAR(scene.clearance(Eigen::Vector3d(0.8, 0.1, 1.2), kAboveTheFloor, &object), -0.2,
+              1e-12);
   EXPECT_NEAR(scene.clearance(Eigen::Vector3d(1.3, 1.4, 1.0), kAboveTheFloor), std::hypot(0.3, 0.4),
               1e-12);
   // the floor and its marking count only below the height (a MAV standing on them is not in
