@@ -549,6 +549,7 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
         metrics["distance_to_accepted_surface"] = dict(distance_shares(accepted_d, w),
                                                        max_outside_bounds_m=float(accepted_outside.max()))
     facade = detection is not None and detection["accepted_surface"].get("type") == "plane"
+    truth = {}
     if detection or saved_mesh(run_dir, timeline):
         truth = structure_and_map(run_dir, timeline, scene, scenario)
         if facade:
@@ -559,7 +560,8 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
             metrics["map"] = {k: truth[k] for k in ("vertices", "rms_m", "within_5cm", "views",
                                                     "seen_samples", "coverage_5cm", "by_object", "ply")}
     try:
-        flight_clearance = clearance(run_dir, scene, scenario)
+        # The map's run of map_accuracy (with the trajectory) already measured it.
+        flight_clearance = truth.get("clearance") or clearance(run_dir, scene, scenario)
         if flight_clearance is not None:
             metrics["clearance"] = flight_clearance
     except (OSError, ValueError) as e:

@@ -106,6 +106,16 @@ Trace fly(const std::vector<se::SensorEvent>& events, se::StateEstimator* estima
   return trace;
 }
 
+// A vehicle standing on the floor at (1, 2, 0) for duration_s.
+se::SyntheticFlight::Config standingOnTheFloor(double duration_s)
+{
+  se::SyntheticFlight::Config config;
+  config.manoeuvres = false;
+  config.start_m = Eigen::Vector3d(1.0, 2.0, 0.0);
+  config.duration_s = duration_s;
+  return config;
+}
+
 const se::SensorEvent& lastOfType(const std::vector<se::SensorEvent>& events, Type type)
 {
   return *std::find_if(events.rbegin(), events.rend(),
@@ -478,15 +488,19 @@ TEST(StateEstimator, GivenAVoLosingItsTrackEveryHalfSecondThenDegradedThenLostAn
   // Given a VO that reports LOST for one frame every 0.5 s from 35 s to 45 s, tracking (and its
   // poses fused) in between: the tunnel mission's VO over the wagon's bland paint, re-anchored
   // 19 times in 4 s while the estimate went 0.6 m off across the wagon
+  const auto lose_every_half_second = [](se::StateEstimator* estimator, double t_s)
+  {
+    const double k = (t_s - 35.0) / 0.5;
+    if (t_s >= 35.0 && t_s < 45.0 && std::abs(k - std::round(k)) < 1e-6)
+      estimator->reportVoState(t_s, true);
+  };
   se::StateEstimator::Config config;
   se::StateEstimator estimator(config);
   std::string reason_at_38;
   const Trace trace = fly(nominalEvents(), &estimator,
-                          [&estimator, &reason_at_38](double t_s)
+                          [&](double t_s)
                           {
-                            const double k = (t_s - 35.0) / 0.5;
-                            if (t_s >= 35.0 && t_s < 45.0 && std::abs(k - std::round(k)) < 1e-6)
-                              estimator.reportVoState(t_s, true);
+                            lose_every_half_second(&estimator, t_s);
                             if (std::abs(t_s - 38.0) < 1e-6)
                               reason_at_38 = estimator.healthReason(t_s);
                           });
@@ -504,13 +518,8 @@ TEST(StateEstimator, GivenAVoLosingItsTrackEveryHalfSecondThenDegradedThenLostAn
   // and off, the same VO keeps the health OK (each pose after a loss is fused)
   config.vo_flicker_max_losses = 0;
   se::StateEstimator off(config);
-  const Trace ignored = fly(nominalEvents(), &off,
-                            [&off](double t_s)
-                            {
-                              const double k = (t_s - 35.0) / 0.5;
-                              if (t_s >= 35.0 && t_s < 45.0 && std::abs(k - std::round(k)) < 1e-6)
-                                off.reportVoState(t_s, true);
-                            });
+  const Trace ignored =
+      fly(nominalEvents(), &off, [&](double t_s) { lose_every_half_second(&off, t_s); });
   EXPECT_TRUE(ignored.healthIs(se::Health::kOk, 30.0, 70.0));
 }
 
@@ -603,11 +612,7 @@ TEST(StateEstimator, GivenVoPosesOlderThanTheBufferThenTheyAreRejectedAndCounted
 TEST(StateEstimator, GivenTheVehicleOnTheGroundThenZeroVelocityHoldsItsPosition)
 {
   // Given 30 s standing on the floor, no VO
-  se::SyntheticFlight::Config ground_config;
-  ground_config.manoeuvres = false;
-  ground_config.start_m = Eigen::Vector3d(1.0, 2.0, 0.0);
-  ground_config.duration_s = 30.0;
-  const se::SyntheticFlight ground(ground_config);
+  const se::SyntheticFlight ground(standingOnTheFloor(30.0));
   std::vector<se::SensorEvent> events = se::simulateSensors(ground, se::SensorSimulationConfig{});
   events.erase(std::remove_if(events.begin(), events.end(),
                               [](const se::SensorEvent& e) { return e.type == Type::kVo; }),
@@ -639,11 +644,7 @@ TEST(StateEstimator, GivenAnEstimateRunningAwayWhenTheVehicleIsOnTheGroundThenZe
   // landing on a wrong estimate. (In the tunnel mission on VO, 2026-12-17, the estimate ran
   // 1.4 km away in the 95 s after such a landing, with a velocity error growing at 0.3 m/s^2;
   // this synthetic case does not reproduce that growth, only the refusals.)
-  se::SyntheticFlight::Config ground_config;
-  ground_config.manoeuvres = false;
-  ground_config.start_m = Eigen::Vector3d(1.0, 2.0, 0.0);
-  ground_config.duration_s = 40.0;
-  const se::SyntheticFlight ground(ground_config);
+  const se::SyntheticFlight ground(standingOnTheFloor(40.0));
   std::vector<se::SensorEvent> events = se::simulateSensors(ground, se::SensorSimulationConfig{});
   constexpr double kLandedS = 10.0;
   const auto wrong_x = [](double t) { return t < 5.0 ? 0.05 * t * t : 1.25 + 0.5 * (t - 5.0); };
