@@ -43,3 +43,9 @@ if(SURFACE_TELEOP_AREAS AND NOT "rviz" IN_LIST SURFACE_TELEOP_AREAS)
                                 DEPENDS cylinder_detector surface_controller m100_sim stereo_depth
                                         ground_truth_localization)
 endif()
+
+# Accuracy and steadiness over independent detections on rendered scenes, beside PCL's plain
+# cylinder fit (bench/detector_bench.cpp).
+surface_teleop_benchmark(detector SOURCES bench/detector_bench.cpp
+                         LIBS surface_teleop_detection surface_teleop_sim surface_teleop_vision)
+target_compile_definitions(bench_detector PRIVATE SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

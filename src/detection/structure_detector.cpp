@@ -276,6 +276,17 @@ bool silhouette(const Cloud& cluster, const Eigen::Vector2d& sensor, const Eigen
   return *hi_t > *lo_t;
 }
 
+// At most 3000 of the cluster's points, every n-th, in the horizontal plane: the models' costs
+// are evaluated thousands of times.
+std::vector<Eigen::Vector2d> horizontalSample(const Cloud& cluster)
+{
+  std::vector<Eigen::Vector2d> points;
+  const std::size_t stride = 1 + cluster.size() / 3000;
+  for (std::size_t i = 0; i < cluster.size(); i += stride)
+    points.push_back(Eigen::Vector2d(cluster[i].x, cluster[i].y));
+  return points;
+}
+
 // Round: PCL's cylinder model with normals (axis within axis_max_tilt_deg of vertical) gives the
 // direction the pillar is seen in; the circle itself comes from the silhouette's two tangents and
 // the distance of its middle (the points facing the sensor): r = D sin(h), D - r = the front's
@@ -326,9 +337,40 @@ std::optional<PillarFit> fitRound(const Cloud::Ptr& cluster, const Normals::Ptr&
   }
   if (front.size() < 10 || !(h > 0.0 && h < kPi / 4.0))
     return std::nullopt;
-  const double distance = median(front) / (1.0 - std::sin(h));
-  const double r = distance * std::sin(h);
-  centre = sensor + distance * (std::cos(beta) * view + std::sin(beta) * side);
+  // The distance of the axis along the middle ray: of the circles tangent to both edges
+  // (r = D sin h), the one that leaves the points the smallest MSAC cost, searched in 1 cm steps
+  // then 2.5 mm, its front within half a radius of the front's median distance (the front's
+  // depth alone is biased where the matcher smooths the curved face); the same search as the
+  // square's, so that the two models compete on equal terms.
+  const Eigen::Vector2d ray = std::cos(beta) * view + std::sin(beta) * side;
+  const std::vector<Eigen::Vector2d> points = horizontalSample(*cluster);
+  const double front_m = median(front), sh = std::sin(h);
+  double distance = front_m / (1.0 - sh), best_cost = 1e300;
+  auto evaluate = [&](double d)
+  {
+    const Eigen::Vector2d at = sensor + d * ray;
+    double cost = 0.0;
+    for (const auto& xy : points)
+    {
+      const double e = std::min(std::abs((xy - at).norm() - d * sh), tolerance.inlier_m);
+      cost += e * e;
+    }
+    if (cost < best_cost)
+    {
+      best_cost = cost;
+      distance = d;
+    }
+  };
+  // D - r = front +- r / 2, r = D sin h.
+  const double r_front = front_m * sh / (1.0 - sh);
+  for (double d = (front_m - 0.5 * r_front) / (1.0 - sh);
+       d <= (front_m + 0.5 * r_front) / (1.0 - sh); d += 0.01)
+    evaluate(d);
+  const double coarse = distance;
+  for (double d = coarse - 0.01; d <= coarse + 0.01; d += 0.0025)
+    evaluate(d);
+  const double r = distance * sh;
+  centre = sensor + distance * ray;
   if (!(r >= c.min_pillar_radius_m && r <= c.max_pillar_radius_m))
     return std::nullopt;
 
@@ -345,162 +387,153 @@ std::optional<PillarFit> fitRound(const Cloud::Ptr& cluster, const Normals::Ptr&
   return fit;
 }
 
-// Vertical planes of a cluster, the largest first (PCL's plane model parallel to z).
-struct VerticalPlane
+// Distance of a horizontal point to the outline of a square section (centre, unit face normal
+// `a`, half side), negative inside.
+double squareOutlineDistance(const Eigen::Vector2d& xy, const Eigen::Vector2d& centre,
+                             const Eigen::Vector2d& a, double half_side)
 {
-  Eigen::Vector2d normal;  // horizontal, unit
-  std::vector<int> inliers;
-};
-
-std::optional<VerticalPlane> largestVerticalPlane(const Cloud::Ptr& cloud,
-                                                  const std::vector<int>& indices,
-                                                  double threshold_m,
-                                                  const StructureDetector::Config& c)
-{
-  if (indices.size() < 20)
-    return std::nullopt;
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setModelType(pcl::SACMODEL_PARALLEL_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setAxis(Eigen::Vector3f::UnitZ());
-  seg.setEpsAngle(deg(c.axis_max_tilt_deg));
-  seg.setDistanceThreshold(threshold_m);
-  seg.setMaxIterations(c.ransac_iterations);
-  seg.setOptimizeCoefficients(true);
-  seg.setInputCloud(cloud);
-  seg.setIndices(pcl::IndicesPtr(new std::vector<int>(indices)));
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients model;
-  seg.segment(inliers, model);
-  if (model.values.size() != 4 || inliers.indices.size() < 20)
-    return std::nullopt;
-  const Eigen::Vector2d n(model.values[0], model.values[1]);
-  if (n.norm() < 1e-6)
-    return std::nullopt;
-  return VerticalPlane{n.normalized(), inliers.indices};
+  const Eigen::Vector2d d = xy - centre;
+  const Eigen::Vector2d q(std::abs(d.dot(a)), std::abs(a.x() * d.y() - a.y() * d.x()));
+  const Eigen::Vector2d outside = (q.array() - half_side).cwiseMax(0.0);
+  return outside.squaredNorm() > 0.0 ? outside.norm() : std::max(q.x(), q.y()) - half_side;
 }
 
-// Square: the pillar's faces are its largest vertical planes (one, or two at right angles, from
-// one viewpoint); the first gives the section's orientation. Each face seen gives its plane
-// (median depth) and the extent of the section along it (the median over horizontal slices of
-// the slice's extent: robust to a guard at the foot, to ragged edges and to rows the stereo
-// missed). One face seen face-on leaves the depth of the section unseen: it is taken equal to
-// the width (a square section, as the issue specifies for the pillar).
+// Square, from any side: the section's orientation and depth searched, its bearing and width
+// taken from the silhouette. A centrally symmetric section seen from afar projects about its
+// centre: the axis lies on the silhouette's middle ray (its image-space edges are right to a
+// pixel, unlike the depth), at a distance D; a square of yaw psi relative to that ray spans
+// (s / 2) (|cos psi| + |sin psi|) on each side of it, so D and psi give the side s. Of all
+// (psi, D), the one whose outline leaves the cluster's points the smallest MSAC cost wins:
+// psi over 90 deg in 2 deg steps, then +-2 deg in 0.25 deg; D from the front's distance to
+// 1.5 half-widths behind it in 1 cm steps. The faces' depth sets D; a yaw error of the faces
+// (a stereo tilt of a few degrees) no longer moves the axis sideways.
 std::optional<PillarFit> fitSquare(const Cloud::Ptr& cluster, const Eigen::Vector3d& sensor_M,
                                    const Tolerance& tolerance, const StructureDetector::Config& c)
 {
-  std::vector<int> all(cluster->size());
-  std::iota(all.begin(), all.end(), 0);
-  const auto first = largestVerticalPlane(cluster, all, tolerance.inlier_m, c);
-  if (!first || first->inliers.size() < c.min_face_share * cluster->size())
-    return std::nullopt;
-  std::vector<bool> used(cluster->size(), false);
-  for (int i : first->inliers)
-    used[i] = true;
-  std::vector<int> rest;
-  for (int i : all)
-  {
-    if (!used[i])
-      rest.push_back(i);
-  }
-  auto second = largestVerticalPlane(cluster, rest, tolerance.inlier_m, c);
-  if (second && (std::abs(second->normal.dot(first->normal)) > std::sin(deg(15.0)) ||
-                 second->inliers.size() < c.min_face_share * cluster->size()))
-    second.reset();
-
-  // Outward normals (towards the sensor, which sees the outside).
   const Eigen::Vector2d sensor(sensor_M.x(), sensor_M.y());
-  auto point2 = [&](int i) { return Eigen::Vector2d((*cluster)[i].x, (*cluster)[i].y); };
-  auto outward = [&](const VerticalPlane& plane)
-  {
-    const Eigen::Vector2d on = point2(plane.inliers.front());
-    return (sensor - on).dot(plane.normal) >= 0.0 ? plane.normal : Eigen::Vector2d(-plane.normal);
-  };
-  const Eigen::Vector2d a = outward(*first);  // the first face's outward normal
-  Eigen::Vector2d b(-a.y(), a.x());
-  if (second && outward(*second).dot(b) < 0.0)
-    b = -b;  // b: the second face's outward normal when there is one
-
-  // Extent along `axis` of a face (its tangent), per slice.
-  auto extent =
-      [&](const std::vector<int>& face, const Eigen::Vector2d& axis, double* lo, double* hi)
-  {
-    std::map<long, std::vector<double>> slices;
-    for (int i : face)
-      slices[std::lround(std::floor((*cluster)[i].z / c.slice_height_m))].push_back(
-          point2(i).dot(axis));
-    return sliceExtent(slices, lo, hi) && *hi > *lo;
-  };
-  auto planeOffset = [&](const std::vector<int>& face, const Eigen::Vector2d& n)
-  {
-    std::vector<double> s;
-    s.reserve(face.size());
-    for (int i : face)
-      s.push_back(point2(i).dot(n));
-    return median(s);
-  };
-
-  // The first face spans the section along b, the second (if any) along a. Seen alone, the face
-  // is the silhouette, at the face's distance.
-  const double offset_a = planeOffset(first->inliers, a);
-  const double face_distance = sensor.dot(a) - offset_a;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : *cluster)
+    mean += Eigen::Vector2d(p.x, p.y);
+  mean /= static_cast<double>(cluster->size());
+  const Eigen::Vector2d view0 = (mean - sensor).normalized();
   double lo_t = 0.0, hi_t = 0.0;
-  if (face_distance <= 0.0 ||
-      !silhouette(*cluster, sensor, -a, c.slice_height_m, c.silhouette_fattening_rad, &lo_t, &hi_t))
+  if (!view0.allFinite() || !silhouette(*cluster, sensor, view0, c.slice_height_m,
+                                        c.silhouette_fattening_rad, &lo_t, &hi_t))
     return std::nullopt;
-  // -a's left is -b: the tangents measure along -b.
-  double lo_b = sensor.dot(b) - face_distance * hi_t, hi_b = sensor.dot(b) - face_distance * lo_t;
-  // A side face is seen only from beyond its plane: from between the first face's ends, the
-  // "face" is the flying pixels along the pillar's silhouette (stereo depth edges), spread along
-  // the rays.
-  if (second &&
-      (sensor.dot(b) < hi_b || planeOffset(second->inliers, b) < hi_b - tolerance.inlier_m))
-    second.reset();
-  double lo_a = 0, hi_a = 0;
-  double side_a = hi_b - lo_b;
-  double centre_a = offset_a - side_a / 2.0;
-  if (second)
+  const Eigen::Vector2d side0(-view0.y(), view0.x());
+  const double alpha_lo = std::atan(lo_t), alpha_hi = std::atan(hi_t);
+  const double beta = 0.5 * (alpha_lo + alpha_hi), h = 0.5 * (alpha_hi - alpha_lo);
+  if (!(h > 0.0 && h < kPi / 4.0))
+    return std::nullopt;
+  const Eigen::Vector2d ray = std::cos(beta) * view0 + std::sin(beta) * side0;
+  const Eigen::Vector2d ray_side(-ray.y(), ray.x());
+  // The front: the points in the middle half of the silhouette.
+  std::vector<double> front;
+  for (const auto& p : *cluster)
   {
-    // Two faces: the silhouette spans both; each face's own points give its extent.
-    if (!extent(first->inliers, b, &lo_b, &hi_b) || !extent(second->inliers, a, &lo_a, &hi_a))
-      return std::nullopt;
-    side_a = hi_a - lo_a;
-    centre_a = 0.5 * (lo_a + hi_a);
+    const Eigen::Vector2d d = Eigen::Vector2d(p.x, p.y) - sensor;
+    if (std::abs(std::atan2(d.dot(ray_side), d.dot(ray))) <= h / 2.0)
+      front.push_back(d.dot(ray));
   }
-  const double side_b = hi_b - lo_b;
-  const double centre_b = 0.5 * (lo_b + hi_b);
-  const double radius = 0.5 * std::hypot(side_a, side_b);
+  if (front.size() < 10)
+    return std::nullopt;
+  const double front_m = median(front);
+  const std::vector<Eigen::Vector2d> points = horizontalSample(*cluster);
+  const double truncation = tolerance.inlier_m;
+  struct Pose
+  {
+    double psi = 0.0, distance = 0.0, half_side = 0.0, cost = 1e300;
+  };
+  // The half side whose silhouette, seen in perspective from the sensor, subtends h on each side
+  // of the ray (the nearer corners bound it: wider than the orthographic s/2 (|cos| + |sin|)
+  // by about s/(2D), 8 % at 7 m), by bisection: the subtended angle grows with the side.
+  auto halfSideFor = [&](double psi, double distance)
+  {
+    const double cp = std::cos(psi), sp = std::sin(psi);
+    auto subtended = [&](double half_side)
+    {
+      double lo = 1e9, hi = -1e9;
+      for (const auto& [u, v] : {std::pair{1.0, 1.0}, {1.0, -1.0}, {-1.0, 1.0}, {-1.0, -1.0}})
+      {
+        // The corner in (along the ray, across it): the face normal a = (-cp, sp).
+        const double along = distance + half_side * (-cp * u - sp * v);
+        const double across = half_side * (sp * u - cp * v);
+        const double angle = std::atan2(across, along);
+        lo = std::min(lo, angle);
+        hi = std::max(hi, angle);
+      }
+      return 0.5 * (hi - lo);
+    };
+    double lo = 0.0, hi = distance * std::sin(h);  // orthographic face-on: the widest
+    for (int i = 0; i < 30; ++i)
+    {
+      const double mid = 0.5 * (lo + hi);
+      (subtended(mid) < h ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  auto evaluate = [&](double psi, double distance, Pose* best)
+  {
+    // psi: a face normal's angle from the ray towards the sensor side; the half-width of the
+    // section's projection across the ray is half_side (|cos psi| + |sin psi|).
+    const double half_side = halfSideFor(psi, distance);
+    const Eigen::Vector2d centre = sensor + distance * ray;
+    const Eigen::Vector2d a = std::cos(psi) * (-ray) + std::sin(psi) * ray_side;
+    double cost = 0.0;
+    for (const auto& xy : points)
+    {
+      const double d =
+          std::min(std::abs(squareOutlineDistance(xy, centre, a, half_side)), truncation);
+      cost += d * d;
+    }
+    if (cost < best->cost)
+      *best = {psi, distance, half_side, cost};
+  };
+  const double half_width_front = front_m * std::tan(h);
+  Pose best;
+  for (double psi = -kPi / 4.0; psi < kPi / 4.0; psi += deg(2.0))
+    for (double distance = front_m; distance <= front_m + 1.5 * half_width_front + 0.005;
+         distance += 0.01)
+      evaluate(psi, distance, &best);
+  const Pose coarse = best;
+  for (double psi = coarse.psi - deg(2.0); psi <= coarse.psi + deg(2.0); psi += deg(0.25))
+    for (double distance = coarse.distance - 0.02; distance <= coarse.distance + 0.02;
+         distance += 0.0025)
+      evaluate(psi, distance, &best);
+
+  const double radius = std::sqrt(2.0) * best.half_side;
   if (!(radius >= c.min_pillar_radius_m && radius <= c.max_pillar_radius_m))
     return std::nullopt;
-
+  const Eigen::Vector2d centre = sensor + best.distance * ray;
+  const Eigen::Vector2d a = std::cos(best.psi) * (-ray) + std::sin(best.psi) * ray_side;
   std::vector<double> distances;
   distances.reserve(cluster->size());
-  const Eigen::Vector2d half(side_a / 2.0, side_b / 2.0);
-  for (std::size_t i = 0; i < cluster->size(); ++i)
-  {
-    const Eigen::Vector2d xy = point2(static_cast<int>(i));
-    const Eigen::Vector2d q(std::abs(xy.dot(a) - centre_a), std::abs(xy.dot(b) - centre_b));
-    const Eigen::Vector2d outside = (q - half).cwiseMax(0.0);
-    distances.push_back(outside.squaredNorm() > 0.0 ? outside.norm()
-                                                    : std::min(half.x() - q.x(), half.y() - q.y()));
-  }
+  for (const auto& p : *cluster)
+    distances.push_back(
+        std::abs(squareOutlineDistance(Eigen::Vector2d(p.x, p.y), centre, a, best.half_side)));
   PillarFit fit;
   fit.shape = PillarShape::kSquare;
-  const Eigen::Vector2d centre = centre_a * a + centre_b * b;
   fit.axis_point_m = Eigen::Vector3d(centre.x(), centre.y(), 0.0);
   fit.radius_m = radius;
-  fit.side_m = 0.5 * (side_a + side_b);
-  // A face normal's direction modulo 90 deg, in [-pi/4, pi/4).
+  fit.side_m = 2.0 * best.half_side;
   const double yaw = std::atan2(a.y(), a.x());
   fit.yaw_rad = yaw - kPi / 2.0 * std::floor((yaw + kPi / 4.0) / (kPi / 2.0));
   fit.quality = qualityOf(distances, tolerance, c);
   return fit;
 }
 
-// The better of two fits of one cluster: the smaller MSAC cost.
-const PillarFit& better(const PillarFit& x, const PillarFit& y)
+// The better of the two fits of one cluster, by their MSAC costs. The square has one more
+// degree of freedom (its yaw: a square turned 45 deg follows a circle's front within a few
+// centimetres), so it fits a round section nearly as well as the circle does, and better where
+// the stereo flattens the curved front: it wins only when clearly better, below
+// square_cost_ratio times the circle's cost (square pillars come out at 0.5-0.76 of it on the
+// rendered scenes, a round one at 0.84, a clean thin one at 0.96).
+const PillarFit& better(const PillarFit& round, const PillarFit& square,
+                        const StructureDetector::Config& c)
 {
-  return x.quality.truncated_mse_m2 <= y.quality.truncated_mse_m2 ? x : y;
+  return square.quality.truncated_mse_m2 < c.square_cost_ratio * round.quality.truncated_mse_m2
+             ? square
+             : round;
 }
 
 std::string describe(const PillarFit& fit)
@@ -553,8 +586,8 @@ std::string validate(const StructureDetector::Config& c)
     return "normal_distance_weight must be in [0, 1]";
   if (c.ransac_iterations < 1)
     return "ransac_iterations must be >= 1";
-  if (!(c.min_face_share > 0.0 && c.min_face_share < 1.0))
-    return "min_face_share must be in (0, 1)";
+  if (!(c.square_cost_ratio > 0.0 && c.square_cost_ratio <= 1.0))
+    return "square_cost_ratio must be in (0, 1]";
   if (!positive(c.slice_height_m))
     return "slice_height_m must be > 0";
   if (!(c.silhouette_fattening_rad >= 0.0 && c.silhouette_fattening_rad < 0.1))
@@ -598,13 +631,30 @@ DetectionResult StructureDetector::detectPillar(const pcl::PointCloud<pcl::Point
                                                 const Eigen::Vector3d& forward_M) const
 {
   const Config& c = config_;
-  const Prepared prepared = prepare(cloud_M, sensor_M, c);
+  Prepared prepared = prepare(cloud_M, sensor_M, c);
   DetectionResult result = resultOf(prepared);
   if (!prepared.floor_found)
   {
-    result.summary = "no pillar: no floor in view (" + std::to_string(result.input_points) +
-                     " points) to stand it on";
-    return result;
+    if (!c.floor_fallback_to_prior || prepared.structure->empty())
+    {
+      result.summary = "no pillar: no floor in view (" + std::to_string(result.input_points) +
+                       " points) to stand it on";
+      return result;
+    }
+    // Landed, the MAV stands on the take-off floor: seen at grazing angles from 9 cm up, the
+    // floor may give too few points to fit (a view across a corner of the hall), but its height
+    // is known. The points up to the clearance above it go, as they would above a fitted floor.
+    Cloud::Ptr above(new Cloud);
+    for (const auto& p : *prepared.structure)
+    {
+      if (p.z > c.floor_prior_z_m + c.floor_clearance_m)
+        above->push_back(p);
+    }
+    prepared.structure = above;
+    prepared.floor_z_m = c.floor_prior_z_m;
+    result.floor_assumed = true;
+    result.floor_z_m = c.floor_prior_z_m;
+    result.structure_points = above->size();
   }
   const auto clusters = clustersOf(prepared.structure, c.cluster_tolerance_m, c.min_cluster_points);
   result.clusters = clusters.size();
@@ -665,12 +715,14 @@ DetectionResult StructureDetector::detectPillar(const pcl::PointCloud<pcl::Point
     const auto round = fitRound(candidate.cloud, normals, sensor_M, tolerance, c);
     if (!round && !square)
       continue;
-    PillarFit fit = round && square ? better(*round, *square) : round ? *round : *square;
+    PillarFit fit = round && square ? better(*round, *square, c) : round ? *round : *square;
     fit.axis_point_m.z() = prepared.floor_z_m;
     fit.height_m = candidate.top_z_m - prepared.floor_z_m;
     fit.bearing_rad = bearingOf(fit.axis_point_m.head<2>());
     result.pillar = fit;
     result.summary = describe(fit);
+    if (result.floor_assumed)
+      result.summary += " (floor not seen: the take-off floor assumed)";
     return result;
   }
   std::ostringstream out;
@@ -679,6 +731,8 @@ DetectionResult StructureDetector::detectPillar(const pcl::PointCloud<pcl::Point
       << " m wide and within " << c.max_bearing_deg << " deg of the heading";
   if (!candidates.empty())
     out << " that fits a round or square section";
+  if (result.floor_assumed)
+    out << " (floor not seen: the take-off floor assumed)";
   result.summary = out.str();
   return result;
 }

@@ -19,6 +19,7 @@ void readDetectorConfig(const ParamReader& params, detection::StructureDetector:
   params.read("detector/floor_distance_m", &c.floor_distance_m);
   params.read("detector/floor_max_tilt_deg", &c.floor_max_tilt_deg);
   params.read("detector/floor_clearance_m", &c.floor_clearance_m);
+  params.read("detector/floor_fallback_to_prior", &c.floor_fallback_to_prior);
   params.read("detector/cluster_tolerance_m", &c.cluster_tolerance_m);
   params.read("detector/min_cluster_points", &c.min_cluster_points);
   params.read("detector/min_pillar_height_m", &c.min_pillar_height_m);
@@ -30,8 +31,8 @@ void readDetectorConfig(const ParamReader& params, detection::StructureDetector:
   params.read("detector/axis_max_tilt_deg", &c.axis_max_tilt_deg);
   params.read("detector/normal_distance_weight", &c.normal_distance_weight);
   params.read("detector/ransac_iterations", &c.ransac_iterations);
-  params.read("detector/min_face_share", &c.min_face_share);
   params.read("detector/slice_height_m", &c.slice_height_m);
+  params.read("detector/square_cost_ratio", &c.square_cost_ratio);
   params.read("detector/silhouette_fattening_rad", &c.silhouette_fattening_rad);
   params.read("detector/inlier_distance_m", &c.inlier_distance_m);
   params.read("detector/depth_noise_at_1m_m", &c.depth_noise_at_1m_m);

@@ -3,11 +3,8 @@
 // reprojected as the node does, a few frames accumulated in the map frame as the
 // cylinder_detector node does. The warehouse of the cylinder mission and the test scenes of
 // test/data/scenes/; the tolerances: axis and radius within 5 cm.
+#include "detection_rendered_view.h"
 #include "surface_teleop/detection/structure_detector.h"
-#include "surface_teleop/sim/scene.h"
-#include "surface_teleop/sim/stereo_renderer.h"
-#include "surface_teleop/vision/elas_matcher.h"
-#include "surface_teleop/vision/stereo_camera.h"
 
 #include <gtest/gtest.h>
 
@@ -26,62 +23,9 @@ namespace
 constexpr double kPi = 3.14159265358979323846;
 const std::string kSource = SURFACE_TELEOP_SOURCE_DIR;
 
-struct View
-{
-  pcl::PointCloud<pcl::PointXYZ> cloud_M;
-  Eigen::Vector3d sensor_M;
-  Eigen::Vector3d forward_M;
-};
-
-// The landed MAV at config/scenarios/cylinder.yaml's initial pose, `frames` pairs at the
-// cylinder_detector's default accumulation.
-View look(const std::string& scene_file, int frames = 4,
-          const Eigen::Vector3d& base_M = Eigen::Vector3d(-7.0, 0.0, 0.148), double yaw_rad = 0.0,
-          const std::string& origin = "cylinder")
-{
-  auto scene = std::make_shared<const sim::Scene>(sim::loadScene(scene_file, origin));
-  sim::StereoRenderer::Config camera_config;  // config/m100_sim.yaml's camera block
-  camera_config.noise_stddev_gray = 1.5;
-  camera_config.gain_jitter = 0.02;
-  camera_config.right_gain_ratio = 0.97;
-  camera_config.optical_blur_sigma_px = 0.5;
-  sim::StereoRenderer renderer(scene, camera_config);
-  const sim::StereoRenderer::Intrinsics k = renderer.intrinsics();
-  vision::StereoCameraConfig model;
-  model.fx_px = k.fx_px;
-  model.fy_px = k.fy_px;
-  model.cx_px = k.cx_px;
-  model.cy_px = k.cy_px;
-  model.baseline_m = camera_config.baseline_m;
-  const vision::StereoCamera camera(model);
-  vision::ElasConfig matcher_config = vision::ElasConfig::fromPreset(vision::ElasPreset::kRobotics);
-  matcher_config.disp_max_px = 95;  // the stereo_depth node's
-  vision::ElasMatcher matcher(matcher_config);
-
-  Eigen::Isometry3d T_M_B = Eigen::Isometry3d::Identity();
-  T_M_B.translation() = base_M;
-  T_M_B.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Isometry3d T_M_L = T_M_B * sim::StereoRig().leftInBase();
-  View view;
-  for (int i = 0; i < frames; ++i)
-  {
-    const sim::StereoRenderer::Frame frame = renderer.render(T_M_L);
-    const cv::Mat disparity = matcher.match(frame.left, frame.right);
-    for (const Eigen::Vector3f& p_L : camera.reprojectImage(disparity, 0.3, 15.0))
-    {
-      const Eigen::Vector3d p_M = T_M_L * p_L.cast<double>();
-      view.cloud_M.push_back(pcl::PointXYZ(static_cast<float>(p_M.x()), static_cast<float>(p_M.y()),
-                                           static_cast<float>(p_M.z())));
-    }
-  }
-  view.sensor_M = T_M_L.translation();
-  view.forward_M = T_M_L.linear().col(2);
-  return view;
-}
-
 DetectionResult detectPillarIn(const std::string& scene_file)
 {
-  const View view = look(scene_file);
+  const RenderedView view = renderView(scene_file);
   return StructureDetector().detectPillar(view.cloud_M, view.sensor_M, view.forward_M);
 }
 
@@ -110,12 +54,27 @@ TEST(RenderedScenes, WarehousePillarFromTheMissionGroundPose)
                {0.0, 0.0}, std::sqrt(0.5));
 }
 
+// The warehouse pillar from its corner, 7.1 m away (the MAV at (-5, -5) facing it): two faces at
+// 45 deg, and from 9 cm up across the hall too few floor points to fit, so the take-off floor
+// is assumed.
+TEST(RenderedScenes, WarehousePillarSeenOnTheDiagonal)
+{
+  const RenderedView view = renderView(kSource + "/config/scenes/warehouse.yaml", 4,
+                                       Eigen::Vector3d(-5.0, -5.0, 0.148), kPi / 4.0);
+  const DetectionResult result =
+      StructureDetector().detectPillar(view.cloud_M, view.sensor_M, view.forward_M);
+  expectPillar(result, PillarShape::kSquare, {0.0, 0.0}, std::sqrt(0.5));
+  // The faces are the scene's x and y: yaw 0 modulo 90 deg.
+  EXPECT_LT(std::abs(result.pillar->yaw_rad), 5.0 * kPi / 180.0) << result.summary;
+}
+
 // Known failures, kept to be fixed rather than deleted (doc/cylinder_detector.md, "Limits"):
-// the round pillar's front comes out 12-16 cm too deep (both models place it there; the square
-// one wins, 0.13 m off), the thin one is lost in the flying pixels of its silhouette (POOR FIT,
-// 0.2 m off), the turned square one of the two pillars is fitted round (6 cm off, radius 0.47 m
-// for 0.57 m), and the facade is not found (10 % of the expected points survive the floor's
-// clearance and range).
+// the round pillar's axis comes out 5.6 cm off here (bench_detector: 4 of 6 draws within 5 cm,
+// the others chosen square, 14-17 cm off: the matcher flattens the curved front), the thin one
+// is lost in the flying pixels of its silhouette (POOR FIT, 15 cm too near), the turned square
+// one of the two pillars is placed 5-7 cm too near (its radius 4 cm short: the silhouette's
+// fattening correction is too much against that background), and the facade is not found
+// (10 % of the expected points survive the floor's clearance and range).
 TEST(RenderedScenes, DISABLED_RoundPillar)
 {
   expectPillar(detectPillarIn(testScene("round_pillar")), PillarShape::kRound, {0.0, 0.0}, 0.4);
@@ -147,7 +106,7 @@ TEST(RenderedScenes, NoPillarNoCandidate)
 TEST(RenderedScenes, DISABLED_FacadeOfTheSceneWithoutPillar)
 {
   // The brick facade's front is at x = -1, 6 m ahead of the MAV, 14 m wide, 6 m high.
-  const View view = look(testScene("no_pillar"));
+  const RenderedView view = renderView(testScene("no_pillar"));
   const DetectionResult result =
       StructureDetector().detectFacade(view.cloud_M, view.sensor_M, view.forward_M);
   ASSERT_TRUE(result.facade) << result.summary;
@@ -166,7 +125,8 @@ TEST(RenderedScenes, DISABLED_FacadeOfTheSceneWithoutPillar)
 // the front: what the MAV would meet.
 void expectMezzanineFront(const Eigen::Vector3d& base_M)
 {
-  const View view = look(kSource + "/config/scenes/warehouse.yaml", 4, base_M, kPi / 2.0, "plane");
+  const RenderedView view =
+      renderView(kSource + "/config/scenes/warehouse.yaml", 4, base_M, kPi / 2.0, "plane");
   const DetectionResult result =
       StructureDetector().detectFacade(view.cloud_M, view.sensor_M, view.forward_M);
   std::cout << "  from (" << base_M.transpose() << "): " << result.summary << "\n";

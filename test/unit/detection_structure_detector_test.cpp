@@ -142,9 +142,9 @@ TEST(StructureDetector, SquarePillarFacedFromTheGroundPoseOfTheMission)
   EXPECT_TRUE(result.floor_found);
 }
 
-// Known failure (doc/cylinder_detector.md, "Limits"): with 7 cm of depth noise at 7 m the two
-// faces seen on the diagonal are fitted as a round pillar of 0.55 m (17 cm off).
-TEST(StructureDetector, DISABLED_SquarePillarSeenOnTheDiagonalShowsTwoFaces)
+// Two faces seen at once (the section's yaw and depth searched against the points; the face
+// planes RANSAC finds at 7 m's tolerance cut across the corner).
+TEST(StructureDetector, SquarePillarSeenOnTheDiagonalShowsTwoFaces)
 {
   SceneCloud scene;
   scene.floor(-6.5, 5.0, -5.0, 5.0);
@@ -155,7 +155,8 @@ TEST(StructureDetector, DISABLED_SquarePillarSeenOnTheDiagonalShowsTwoFaces)
   EXPECT_EQ(result.pillar->shape, PillarShape::kSquare) << result.summary;
   EXPECT_LT(axisError(*result.pillar, centre), 0.05) << result.summary;
   EXPECT_NEAR(result.pillar->radius_m, 0.8 * std::sqrt(0.5), 0.05);
-  EXPECT_NEAR(result.pillar->yaw_rad, (35.0 - 90.0) * kPi / 180.0, 3.0 * kPi / 180.0);
+  // A face normal's direction modulo 90 deg, in [-45, 45) deg: the box turned 35 deg.
+  EXPECT_NEAR(result.pillar->yaw_rad, 35.0 * kPi / 180.0, 3.0 * kPi / 180.0);
   EXPECT_TRUE(result.pillar->quality.good) << result.summary;
 }
 
@@ -263,6 +264,31 @@ TEST(StructureDetector, NonFinitePointsAreSkipped)
   const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
   ASSERT_TRUE(result.pillar) << result.summary;
   EXPECT_LT(axisError(*result.pillar, {0.0, 0.0}), 0.05);
+}
+
+TEST(StructureDetector, APillarWithTheFloorUnseenStandsOnTheTakeOffFloor)
+{
+  // Given the warehouse pillar ahead and no floor in the cloud (a view across a corner of the
+  // hall from 9 cm up: too few floor points to fit), and a few false matches under the floor
+  SceneCloud scene;
+  scene.box({0.0, 0.0}, 1.0, 1.0, 7.5);
+  for (int i = 0; i < 300; ++i)
+    scene.cloud.push_back(pcl::PointXYZ(-4.0f + 0.01f * static_cast<float>(i), 0.3f, -0.4f));
+  // When detecting with the fallback (the default), the pillar stands on the prior floor
+  const DetectionResult result = detector().detectPillar(scene.cloud, kSensor, kForward);
+  ASSERT_TRUE(result.pillar) << result.summary;
+  EXPECT_FALSE(result.floor_found);
+  EXPECT_TRUE(result.floor_assumed);
+  EXPECT_LT(axisError(*result.pillar, {0.0, 0.0}), 0.05) << result.summary;
+  EXPECT_NEAR(result.pillar->axis_point_m.z(), 0.0, 1e-9);
+  EXPECT_NE(result.summary.find("take-off floor assumed"), std::string::npos) << result.summary;
+  // and without it, nothing is proposed, and the operator is told why
+  StructureDetector::Config strict;
+  strict.floor_fallback_to_prior = false;
+  const DetectionResult refused =
+      StructureDetector(strict).detectPillar(scene.cloud, kSensor, kForward);
+  EXPECT_FALSE(refused.pillar);
+  EXPECT_NE(refused.summary.find("no floor"), std::string::npos) << refused.summary;
 }
 
 TEST(StructureDetector, EmptyCloudSaysSo)

@@ -1,7 +1,8 @@
 // Structure detection before take-off (paper Section III: the cylinder is "activated before
 // take-off"): on a cloud of the stereo depth expressed in the map frame, removes the floor,
 // clusters what stands on it and fits either a vertical pillar (round: PCL's cylinder model with
-// normals, axis constrained to vertical; square: the pillar's faces from their normals) or the
+// normals, axis constrained to vertical, and the silhouette; square: the silhouette's bearing
+// and width, the section's yaw and depth searched against the points, from any side) or the
 // dominant vertical plane in front of the sensor (a facade). Every fit comes with its quality
 // (inlier share, RMS residual) and a verdict against the configured thresholds: a poor fit is
 // returned as poor, never dropped or passed off as good.
@@ -69,6 +70,8 @@ struct DetectionResult
   std::size_t input_points = 0;
   std::size_t structure_points = 0;  // after down-sampling, cropping and removing the floor
   bool floor_found = false;
+  // detectPillar: the floor was not seen and floor_fallback_to_prior placed it at the prior.
+  bool floor_assumed = false;
   double floor_z_m = 0.0;
   std::size_t clusters = 0;         // clusters standing on the floor
   std::optional<PillarFit> pillar;  // the faced pillar, if any cluster looks like one
@@ -91,6 +94,9 @@ struct StructureDetectorConfig
   double floor_distance_m = 0.06;
   double floor_max_tilt_deg = 3.0;
   double floor_clearance_m = 0.3;  // above the floor: its noise, markings, false matches
+  // When the floor gives too few points to fit (from 9 cm up, a view across a corner of the
+  // hall), a pillar is still sought on the prior floor (the take-off floor); false: "no floor".
+  bool floor_fallback_to_prior = true;
   // Clusters of what stands on the floor.
   double cluster_tolerance_m = 0.2;
   int min_cluster_points = 80;
@@ -104,8 +110,10 @@ struct StructureDetectorConfig
   double axis_max_tilt_deg = 5.0;  // PCL's cylinder model: axis within this of vertical
   double normal_distance_weight = 0.1;
   int ransac_iterations = 500;
-  double min_face_share = 0.15;  // square: a face holds at least this share of the cluster
-  double slice_height_m = 0.25;  // silhouettes and face extents are measured per slice
+  double slice_height_m = 0.25;  // silhouettes are measured per slice
+  // A square section is chosen over a round one when its MSAC cost is below this share of the
+  // circle's (the square, with its yaw, has one more degree of freedom).
+  double square_cost_ratio = 0.8;
   // How far the stereo matcher's foreground fattening widens a silhouette on each side: 1.5 px
   // at the on-board camera's 268.5 px focal length, measured on the simulated warehouse pairs
   // (the pillar's edges 2 and 3 px out).
