@@ -56,21 +56,70 @@ std::vector<Case> cases()
   // 6 m away facing +x, the pillar 10 deg to the right of the heading.
   const Eigen::Vector3d aside(-5.91, 1.04, 0.148);
   return {
-      {"warehouse", "config/scenes/warehouse.yaml", ground, 0.0, true, PillarShape::kSquare,
-       {0.0, 0.0}, r_square},
-      {"warehouse_diagonal", "config/scenes/warehouse.yaml", diagonal, kPi / 4.0, true,
-       PillarShape::kSquare, {0.0, 0.0}, r_square},
-      {"warehouse_aside", "config/scenes/warehouse.yaml", aside, 0.0, true, PillarShape::kSquare, {0.0, 0.0}, r_square},
-      {"clutter", scenes + "clutter.yaml", ground, 0.0, true, PillarShape::kSquare, {0.0, 0.0},
+      {"warehouse",
+       "config/scenes/warehouse.yaml",
+       ground,
+       0.0,
+       true,
+       PillarShape::kSquare,
+       {0.0, 0.0},
        r_square},
-      {"round", scenes + "round_pillar.yaml", ground, 0.0, true, PillarShape::kRound, {0.0, 0.0},
+      {"warehouse_diagonal",
+       "config/scenes/warehouse.yaml",
+       diagonal,
+       kPi / 4.0,
+       true,
+       PillarShape::kSquare,
+       {0.0, 0.0},
+       r_square},
+      {"warehouse_aside",
+       "config/scenes/warehouse.yaml",
+       aside,
+       0.0,
+       true,
+       PillarShape::kSquare,
+       {0.0, 0.0},
+       r_square},
+      {"clutter",
+       scenes + "clutter.yaml",
+       ground,
+       0.0,
+       true,
+       PillarShape::kSquare,
+       {0.0, 0.0},
+       r_square},
+      {"round",
+       scenes + "round_pillar.yaml",
+       ground,
+       0.0,
+       true,
+       PillarShape::kRound,
+       {0.0, 0.0},
        0.4},
-      {"thin", scenes + "thin_pillar.yaml", ground, 0.0, true, PillarShape::kRound, {0.0, 0.0},
+      {"thin",
+       scenes + "thin_pillar.yaml",
+       ground,
+       0.0,
+       true,
+       PillarShape::kRound,
+       {0.0, 0.0},
        0.15},
-      {"two_pillars", scenes + "two_pillars.yaml", ground, 0.0, true, PillarShape::kSquare,
-       {0.0, 0.0}, 0.8 * r_square},
-      {"no_pillar", scenes + "no_pillar.yaml", ground, 0.0, false, PillarShape::kRound,
-       {0.0, 0.0}, 0.0},
+      {"two_pillars",
+       scenes + "two_pillars.yaml",
+       ground,
+       0.0,
+       true,
+       PillarShape::kSquare,
+       {0.0, 0.0},
+       0.8 * r_square},
+      {"no_pillar",
+       scenes + "no_pillar.yaml",
+       ground,
+       0.0,
+       false,
+       PillarShape::kRound,
+       {0.0, 0.0},
+       0.0},
   };
 }
 
@@ -212,7 +261,8 @@ PeerFit pclCylinder(const RenderedView& view, const StructureDetector::Config& c
   // The axis point where the (near-vertical) axis meets the floor.
   const Eigen::Vector3d p(model.values[0], model.values[1], model.values[2]);
   const Eigen::Vector3d d(model.values[3], model.values[4], model.values[5]);
-  const Eigen::Vector3d at_floor = std::abs(d.z()) > 1e-6 ? Eigen::Vector3d(p - p.z() / d.z() * d) : p;
+  const Eigen::Vector3d at_floor =
+      std::abs(d.z()) > 1e-6 ? Eigen::Vector3d(p - p.z() / d.z() * d) : p;
   fit.found = true;
   fit.axis = at_floor.head<2>();
   fit.radius_m = model.values[6];
@@ -246,19 +296,22 @@ void printRow(const char* who, const Case& c, const std::vector<Outcome>& outcom
                 c.name.c_str(), found, n, quantileOf(cpu, 0.5));
     return;
   }
-  std::printf("  %-5s %-19s found %2d/%d good %2d shape %2d within 5 cm %2d | axis cm med %5.1f "
-              "p90 %5.1f max %5.1f | along %+5.1f..%+5.1f across %+5.1f..%+5.1f | radius cm med "
-              "%4.1f max %4.1f | cpu %4.0f ms\n",
-              who, c.name.c_str(), found, n, good, shape_ok, within, quantileOf(axis, 0.5),
-              quantileOf(axis, 0.9), quantileOf(axis, 1.0), quantileOf(along, 0.0),
-              quantileOf(along, 1.0), quantileOf(across, 0.0), quantileOf(across, 1.0),
-              quantileOf(radius, 0.5), quantileOf(radius, 1.0), quantileOf(cpu, 0.5));
+  std::printf(
+      "  %-5s %-19s found %2d/%d good %2d shape %2d within 5 cm %2d | axis cm med %5.1f "
+      "p90 %5.1f max %5.1f | along %+5.1f..%+5.1f across %+5.1f..%+5.1f | radius cm med "
+      "%4.1f max %4.1f | cpu %4.0f ms\n",
+      who, c.name.c_str(), found, n, good, shape_ok, within, quantileOf(axis, 0.5),
+      quantileOf(axis, 0.9), quantileOf(axis, 1.0), quantileOf(along, 0.0), quantileOf(along, 1.0),
+      quantileOf(across, 0.0), quantileOf(across, 1.0), quantileOf(radius, 0.5),
+      quantileOf(radius, 1.0), quantileOf(cpu, 0.5));
 }
 
 [[noreturn]] void usage(const std::string& error)
 {
-  std::fprintf(stderr, "bench_detector: %s\nusage: bench_detector [--trials N] [--frames N] "
-                       "[--case NAME] [--verbose]\n", error.c_str());
+  std::fprintf(stderr,
+               "bench_detector: %s\nusage: bench_detector [--trials N] [--frames N] "
+               "[--case NAME] [--verbose]\n",
+               error.c_str());
   std::exit(2);
 }
 }  // namespace
@@ -293,8 +346,10 @@ int main(int argc, char** argv)
 
   const std::string source = SURFACE_TELEOP_SOURCE_DIR;
   const StructureDetector detector;
-  std::printf("bench detector: %d detections per case, %d pairs each (fresh camera noise), "
-              "one core; errors against the scene's truth\n", trials, frames);
+  std::printf(
+      "bench detector: %d detections per case, %d pairs each (fresh camera noise), "
+      "one core; errors against the scene's truth\n",
+      trials, frames);
   bool any = false;
   for (const Case& c : cases())
   {
@@ -307,26 +362,28 @@ int main(int argc, char** argv)
       const RenderedView view = renderView(source + "/" + c.scene, frames, c.base_M, c.yaw_rad,
                                            "cylinder", 1000u + static_cast<std::uint64_t>(t));
       double t0 = threadCpuMs();
-      const DetectionResult result = detector.detectPillar(view.cloud_M, view.sensor_M,
-                                                           view.forward_M);
+      const DetectionResult result =
+          detector.detectPillar(view.cloud_M, view.sensor_M, view.forward_M);
       const double ours_ms = threadCpuMs() - t0;
       const bool found = result.pillar.has_value();
-      ours.push_back(judge(c, view, found, found && result.pillar->quality.good,
-                           found ? result.pillar->shape : PillarShape::kRound,
-                           found ? Eigen::Vector2d(result.pillar->axis_point_m.head<2>())
-                                 : Eigen::Vector2d::Zero(),
-                           found ? result.pillar->radius_m : 0.0, ours_ms));
+      ours.push_back(judge(
+          c, view, found, found && result.pillar->quality.good,
+          found ? result.pillar->shape : PillarShape::kRound,
+          found ? Eigen::Vector2d(result.pillar->axis_point_m.head<2>()) : Eigen::Vector2d::Zero(),
+          found ? result.pillar->radius_m : 0.0, ours_ms));
       t0 = threadCpuMs();
       const PeerFit p = pclCylinder(view, detector.config());
       const double peer_ms = threadCpuMs() - t0;
-      peer.push_back(judge(c, view, p.found, p.found, PillarShape::kRound, p.axis, p.radius_m,
-                           peer_ms));
+      peer.push_back(
+          judge(c, view, p.found, p.found, PillarShape::kRound, p.axis, p.radius_m, peer_ms));
       if (verbose)
       {
         const Outcome& o = ours.back();
-        std::printf("    %s trial %d: %s | axis %.1f cm (along %+.1f, across %+.1f), radius %+.1f "
-                    "cm\n", c.name.c_str(), t, result.summary.c_str(), 100.0 * o.axis_error_m,
-                    100.0 * o.along_m, 100.0 * o.across_m, 100.0 * o.radius_error_m);
+        std::printf(
+            "    %s trial %d: %s | axis %.1f cm (along %+.1f, across %+.1f), radius %+.1f "
+            "cm\n",
+            c.name.c_str(), t, result.summary.c_str(), 100.0 * o.axis_error_m, 100.0 * o.along_m,
+            100.0 * o.across_m, 100.0 * o.radius_error_m);
       }
     }
     printRow("ours", c, ours);
