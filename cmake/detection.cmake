@@ -46,6 +46,11 @@ endif()
 
 # Accuracy and steadiness over independent detections on rendered scenes, beside PCL's plain
 # cylinder fit (bench/detector_bench.cpp).
-surface_teleop_benchmark(detector SOURCES bench/detector_bench.cpp
-                         LIBS surface_teleop_detection surface_teleop_sim surface_teleop_vision)
-target_compile_definitions(bench_detector PRIVATE SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# It renders its scenes: with the sim and vision areas only (their fragments come later).
+if(NOT SURFACE_TELEOP_AREAS OR ("sim" IN_LIST SURFACE_TELEOP_AREAS AND
+                                "vision" IN_LIST SURFACE_TELEOP_AREAS))
+  surface_teleop_benchmark(detector SOURCES bench/detector_bench.cpp
+                           LIBS surface_teleop_detection surface_teleop_sim surface_teleop_vision)
+  target_compile_definitions(bench_detector PRIVATE
+                             SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -34,11 +34,12 @@ from rviz_session import RvizSession  # noqa: E402
 
 PILLAR_AXIS = (0.0, 0.0)
 PILLAR_RADIUS = math.sqrt(0.5)
-# The issue asks for 5 cm; on this path (m100_sim's camera, stereo_depth, the tf of the
-# ground-truth localization) the axis of a candidate comes out 3.7-11.9 cm off (median 6 cm over
-# ten detections), varying from one set of clouds to the next (doc/cylinder_detector.md,
-# "Measured"): 15 cm here catches a regression; the 5 cm target is not met.
-AXIS_TOLERANCE_M = 0.15
+# The issue asks for 5 cm. On this path (m100_sim's camera, stereo_depth, the tf of the
+# ground-truth localization) the axis of a candidate came out 3.7-11.9 cm off before the square
+# section was searched on the silhouette's middle ray, 2.6-2.7 cm after (two detections; 1.3-3.7
+# cm over six independent draws of bench_detector, doc/cylinder_detector.md "Measured"): 6 cm
+# here catches a return of the sideways error (median 6 cm then) without failing on the spread.
+AXIS_TOLERANCE_M = 0.06
 START_SURFACE = {"point": [3.0, 3.0, 1.0], "radius": 2.0, "height": 3.0}
 PANEL_SAYS = "surface_teleop/OperatorPanel: Detected cylinder: "
 

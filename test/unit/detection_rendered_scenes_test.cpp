@@ -69,7 +69,7 @@ TEST(RenderedScenes, WarehousePillarSeenOnTheDiagonal)
 }
 
 // Known failures, kept to be fixed rather than deleted (doc/cylinder_detector.md, "Limits"):
-// the round pillar's axis comes out 5.6 cm off here (bench_detector: 4 of 6 draws within 5 cm,
+// the round pillar's axis comes out 5.6 cm off here (bench_detector: 6 of 8 draws within 5 cm,
 // the others chosen square, 14-17 cm off: the matcher flattens the curved front), the thin one
 // is lost in the flying pixels of its silhouette (POOR FIT, 15 cm too near), the turned square
 // one of the two pillars is placed 5-7 cm too near (its radius 4 cm short: the silhouette's
