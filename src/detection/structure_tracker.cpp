@@ -259,5 +259,19 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
   return out;
 }
 
+FacadeFit facadeAnchoredOnPlan(const FacadeFit& seen, const Eigen::Vector3d& surface_point_M,
+                               double standoff_m, double* shift_m)
+{
+  // seen.normal points from the facade towards the sensor, i.e. towards the planned surface.
+  const double planned = seen.normal.dot(surface_point_M) - standoff_m;
+  const double shift = planned - seen.normal.dot(seen.centre_m);
+  FacadeFit anchored = seen;
+  anchored.centre_m += shift * seen.normal;
+  anchored.distance_m = standoff_m;
+  if (shift_m)
+    *shift_m = shift;
+  return anchored;
+}
+
 }  // namespace detection
 }  // namespace surface_teleop

@@ -10,6 +10,7 @@
 #include "surface_teleop/ControllerStatus.h"
 #include "surface_teleop/SurfaceCandidate.h"
 #include "surface_teleop/detection/structure_detector.h"
+#include "surface_teleop/detection/structure_tracker.h"
 #include "surface_teleop/ros/detection_cylinder_detector.h"
 #include "surface_teleop/ros/param_reader.h"
 #include "surface_teleop/ros/teleop_command_link.h"
@@ -26,6 +27,7 @@
 
 #include <cmath>
 #include <memory>
+#include <sstream>
 
 namespace surface_teleop
 {
@@ -63,6 +65,8 @@ private:
     // In flight, detection waits for the surface (the operator validates the candidate there;
     // during the climb and the approach the detector would only take the VO's processor).
     const bool on_surface = !on_ground && msg->on_surface;
+    on_plane_ = on_surface && msg->surface_type == ControllerStatus::SURFACE_PLANE;
+    reference_M_ = Eigen::Vector3d(msg->xi_des.x, msg->xi_des.y, msg->xi_des.z);
     if (on_surface != on_surface_ && !on_surface && !accepted_)
       clearAccumulation();
     on_surface_ = on_surface;
@@ -218,6 +222,7 @@ private:
       return true;
     }
     const double standoff_m = req.standoff != 0.0 ? req.standoff : candidate_.default_standoff;
+    tracked_ = candidate_;
     SetSurface srv;
     const std::string error =
         ros_glue::toSetSurfaceRequest(candidate_, standoff_m, params_, &srv.request);
@@ -235,8 +240,7 @@ private:
     else
     {
       // An anchor: the planned surface stays, the structure only holds the localization.
-      res.success = true;
-      res.message = "anchored on the structure, the surface unchanged";
+      res.success = anchor(standoff_m, &res.message);
     }
     if (res.success)
     {
@@ -247,12 +251,59 @@ private:
       if (params_.track_accepted_structure)
       {
         tracker_ = std::make_unique<detection::StructureTracker>(
-            ros_glue::toStructureTracker(candidate_, params_.tracker));
+            ros_glue::toStructureTracker(tracked_, params_.tracker));
         ROS_INFO("cylinder_detector: tracking the accepted structure: position fixes on %s",
                  fix_pub_.getTopic().c_str());
       }
     }
     ROS_INFO("cylinder_detector: accept of candidate %u: %s", candidate_.id, res.message.c_str());
+    return true;
+  }
+
+  // Accept without a new surface. With anchor_on_plan and a facade, the structure to track is
+  // placed where the planned plane (the controller's, which the MAV flies) says it is,
+  // standoff_m behind it: the drift of the estimate since take-off is then corrected too, not
+  // only held. Refused, with nothing anchored, off a planned plane or when the facade is farther
+  // from its planned place than a fix may correct (the plan's stand-off would be wrong).
+  bool anchor(double standoff_m, std::string* message)
+  {
+    if (!params_.anchor_on_plan || candidate_.type != SurfaceCandidate::TYPE_PLANE)
+    {
+      *message = "anchored on the structure where it was seen, the surface unchanged";
+      return true;
+    }
+    if (!on_plane_)
+    {
+      *message =
+          "anchor_on_plan: the MAV is not on a planned plane surface (the controller's "
+          "status): nothing anchored";
+      return false;
+    }
+    detection::FacadeFit seen;
+    seen.centre_m = Eigen::Vector3d(candidate_.centre.x, candidate_.centre.y, candidate_.centre.z);
+    seen.normal = Eigen::Vector3d(candidate_.normal.x, candidate_.normal.y, candidate_.normal.z);
+    double shift_m = 0.0;
+    const detection::FacadeFit planned =
+        detection::facadeAnchoredOnPlan(seen, reference_M_, standoff_m, &shift_m);
+    std::ostringstream out;
+    out.precision(3);
+    if (std::abs(shift_m) > params_.tracker.max_correction_m)
+    {
+      out << "anchor_on_plan: the facade is " << 100.0 * std::abs(shift_m)
+          << " cm from where the planned plane puts it (" << standoff_m
+          << " m behind it), more than a fix may correct (tracker/max_correction_m "
+          << 100.0 * params_.tracker.max_correction_m
+          << " cm): nothing anchored; check the stand-off";
+      *message = out.str();
+      return false;
+    }
+    tracked_.centre.x = planned.centre_m.x();
+    tracked_.centre.y = planned.centre_m.y();
+    tracked_.centre.z = planned.centre_m.z();
+    out << "anchored on the plan: the facade seen " << 100.0 * shift_m
+        << " cm off its planned place along its normal (the drift since take-off), the surface "
+           "unchanged";
+    *message = out.str();
     return true;
   }
 
@@ -315,8 +366,11 @@ private:
   int frames_ = 0;
   bool on_ground_ = true;    // until the controller says otherwise (none on a bench test)
   bool on_surface_ = false;  // in flight, on the surface (the controller's status)
+  bool on_plane_ = false;    // on a plane surface (anchor_on_plan)
+  Eigen::Vector3d reference_M_ = Eigen::Vector3d::Zero();  // the controller's reference
   bool accepted_ = false;
   SurfaceCandidate candidate_;
+  SurfaceCandidate tracked_;  // the accepted structure, as tracked (anchor_on_plan: moved)
 };
 
 }  // namespace surface_teleop

@@ -150,6 +150,7 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   params.read("plane_standoff_m", &p.plane_standoff_m);
   params.read("detect_in_flight", &p.detect_in_flight);
   params.read("accept_sets_surface", &p.accept_sets_surface);
+  params.read("anchor_on_plan", &p.anchor_on_plan);
   params.read("tf_timeout_s", &p.tf_timeout_s);
   params.read("map_frame", &p.map_frame);
   params.read("points_topic", &p.points_topic);

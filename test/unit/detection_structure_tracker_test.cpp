@@ -120,6 +120,42 @@ TEST(StructureTracker, RoundPillarAndFacade)
   EXPECT_NEAR(w.correction_m.x(), 0.0, 1e-6);
 }
 
+TEST(StructureTracker, AFacadeAnchoredOnThePlanCorrectsTheDriftBeforeTheAccept)
+{
+  // Given a facade truly at y = 4 and the planned plane 4 m in front of it (y = 0), and an
+  // estimate off by `drift` since take-off (12 cm away from the facade): the MAV, on the planned
+  // plane by its estimate, is truly 3.88 m from the facade, and sees it (through the estimate)
+  // at y = 3.88
+  const Eigen::Vector3d drift(0.0, -0.12, 0.0);
+  FacadeFit seen_fit;
+  seen_fit.centre_m = Eigen::Vector3d(0.0, 4.0, 2.5) + drift;
+  seen_fit.normal = Eigen::Vector3d(0.0, -1.0, 0.0);
+  seen_fit.u1 = Eigen::Vector3d(1.0, 0.0, 0.0);
+  seen_fit.width_m = 8.0;
+  seen_fit.height_m = 3.0;
+  const Eigen::Vector3d reference(1.0, 0.0, 2.0);  // the controller's, on the planned plane
+  // When the facade is anchored on the plan
+  double shift = 0.0;
+  const FacadeFit anchored = facadeAnchoredOnPlan(seen_fit, reference, 4.0, &shift);
+  // Then it lies where the plan puts it, 4 m behind the planned plane, moved along its normal
+  EXPECT_NEAR(anchored.centre_m.y(), 4.0, 1e-9);
+  EXPECT_NEAR(anchored.centre_m.x(), seen_fit.centre_m.x(), 1e-9);
+  EXPECT_NEAR(anchored.centre_m.z(), seen_fit.centre_m.z(), 1e-9);
+  EXPECT_NEAR(shift, -0.12, 1e-9);  // along its normal: 12 cm away from the MAV
+  // and a cloud seen through the drifted estimate gives the correction that undoes the drift
+  std::vector<Eigen::Vector3d> points;
+  for (double x = -3.0; x <= 3.0; x += 0.05)
+    for (double z = 1.0; z <= 4.0; z += 0.05)
+      points.push_back(Eigen::Vector3d(x, 4.0, z) + drift);
+  const StructureAlignment a = StructureTracker(anchored).align(points, reference);
+  ASSERT_TRUE(a.valid) << a.reason;
+  EXPECT_NEAR(a.correction_m.y(), -drift.y(), 1e-3);
+  // while the facade where it was seen only holds the estimate where it is
+  const StructureAlignment held = StructureTracker(seen_fit).align(points, reference);
+  ASSERT_TRUE(held.valid) << held.reason;
+  EXPECT_NEAR(held.correction_m.y(), 0.0, 1e-3);
+}
+
 TEST(StructureTracker, TheFloorAndOtherStructuresDoNotPullTheFix)
 {
   const StructureTracker tracker(squarePillar());

@@ -113,5 +113,15 @@ private:
   double half_height_m_ = 0.0;  // facade
 };
 
+// An anchor on the plan: a facade seen in flight through a drifted estimate lies where the drift
+// puts it, while the planned surface (a plane `standoff_m` in front of the facade, placed from
+// the take-off pose) says where it is. Returns the facade moved along its normal so that it lies
+// standoff_m behind `surface_point_M` (a point of the planned plane: the controller's reference
+// on it), and in `shift_m` how far it moved along its normal (towards the sensor: > 0): minus
+// the estimate's drift along the normal since take-off. Tracking that facade corrects the drift
+// before the accept too; tracking the seen one only holds the estimate where it was then.
+FacadeFit facadeAnchoredOnPlan(const FacadeFit& seen, const Eigen::Vector3d& surface_point_M,
+                               double standoff_m, double* shift_m);
+
 }  // namespace detection
 }  // namespace surface_teleop

@@ -33,6 +33,10 @@ struct CylinderDetectorParams
   // anchors the localization on it (false: the planned surface stays; with tracking on, the
   // structure's position fixes keep the estimate where it was when the structure was accepted).
   bool accept_sets_surface = true;
+  // With accept_sets_surface false and a facade: track it where the planned plane puts it
+  // (plane_standoff_m, or the Accept's stand-off, behind the controller's reference), which
+  // corrects the drift since take-off; false: where it was seen, which only holds it.
+  bool anchor_on_plan = true;
   double tf_timeout_s = 0.2;
   std::string map_frame = "map";
   std::string points_topic = "/stereo/points";
