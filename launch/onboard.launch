@@ -29,6 +29,8 @@
        doc="the facade's depth relief, RMS (doc/cylinder_detector.md: detector/facade_relief_m)"/>
   <arg name="detector_anchor" default="false"
        doc="the detector runs in flight and its Accept anchors the localization on the structure, the surface unchanged"/>
+  <arg name="detector_anchor_on_plan" default="true"
+       doc="an anchored facade is tracked where the planned plane puts it (corrects the drift since take-off), not where it was seen (doc/cylinder_detector.md: anchor_on_plan)"/>
   <arg name="scene_file" default="$(find surface_teleop)/config/scenes/warehouse.yaml"
        doc="sim: what the camera sees (doc/scenes.md)"/>
   <arg name="mapping" default="true"
@@ -82,6 +84,7 @@
     <param name="detector/facade_relief_m" value="$(arg detector_facade_relief_m)"/>
     <param if="$(arg detector_anchor)" name="detect_in_flight" value="true"/>
     <param if="$(arg detector_anchor)" name="accept_sets_surface" value="false"/>
+    <param name="anchor_on_plan" value="$(arg detector_anchor_on_plan)"/>
     <!-- the anchored facade spans the planned surface, beyond what was seen when accepted -->
     <param if="$(arg detector_anchor)" name="tracker/facade_margin_m" value="10.0"/>
     <!-- Accept signs its set_surface with key 3 (doc/command_link.md). -->

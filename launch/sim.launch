@@ -29,6 +29,9 @@
        doc="on the surface, before the segments, the scripted operator accepts cylinder_detector's
             facade (detect_type) as an anchor: the planned surface stays, the structure's position
             fixes hold the VO's drift (doc/cylinder_detector.md, 'Anchors'); overrides detect"/>
+  <arg name="anchor_on_plan" default="true"
+       doc="the anchored facade is placed where the planned plane says it is (its fixes correct the
+            VO's drift since take-off) rather than where it was seen (they hold it)"/>
   <arg name="mapping" default="true" doc="tsdf_mapper (needs perception); its map is saved to
        output_dir after the segments"/>
   <arg name="joystick" default="true" doc="with scenario:=none, start ground_station_joystick"/>
@@ -61,6 +64,7 @@
     <arg name="detector" value="$(eval str(detect).lower() == 'true' or str(anchor).lower() == 'true')"/>
     <arg name="detector_mode" value="$(arg detect_type)"/>
     <arg name="detector_anchor" value="$(arg anchor)"/>
+    <arg name="detector_anchor_on_plan" value="$(arg anchor_on_plan)"/>
     <!-- the mezzanine's front: its edge beam, the columns 7.5-32.5 cm behind it, the railing -->
     <arg name="detector_facade_relief_m" value="$(eval 0.1 if scenario == 'plane' else 0.0)"/>
     <arg name="mapping" value="$(arg mapping)"/>
