@@ -549,37 +549,6 @@ std::string describe(const PillarFit& fit)
 }
 }  // namespace
 
-double frontLayer(const std::vector<double>& ranges, double band_m, double min_share)
-{
-  if (ranges.empty())
-    return std::nan("");
-  const double lo = *std::min_element(ranges.begin(), ranges.end());
-  const double hi = *std::max_element(ranges.begin(), ranges.end());
-  const double bin_m = band_m / 3.0;
-  const auto bins = static_cast<std::size_t>(std::floor((hi - lo) / bin_m)) + 1;
-  std::vector<double> counts(bins, 0.0);
-  for (double r : ranges)
-    counts[static_cast<std::size_t>((r - lo) / bin_m)] += 1.0;
-  // Smoothed over three bins: a layer's noise spreads it over band_m.
-  std::vector<double> smooth(bins, 0.0);
-  for (std::size_t i = 0; i < bins; ++i)
-    smooth[i] = counts[i] + (i > 0 ? counts[i - 1] : 0.0) + (i + 1 < bins ? counts[i + 1] : 0.0);
-  const double peak = *std::max_element(smooth.begin(), smooth.end());
-  std::size_t front = 0;
-  while (front < bins && smooth[front] < min_share * peak)
-    ++front;
-  while (front + 1 < bins && smooth[front + 1] > smooth[front])
-    ++front;
-  const double front_range = lo + (static_cast<double>(front) + 0.5) * bin_m;
-  std::vector<double> layer;
-  for (double r : ranges)
-  {
-    if (std::abs(r - front_range) <= 0.5 * band_m)
-      layer.push_back(r);
-  }
-  return layer.empty() ? front_range : median(layer);
-}
-
 std::string validate(const StructureDetector::Config& c)
 {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
@@ -770,9 +739,11 @@ DetectionResult StructureDetector::detectPillar(const pcl::PointCloud<pcl::Point
 
 // The facade is the face nearest the sensor: what the MAV would meet first. A structure made
 // of layers (a mezzanine's edge with the racks and goods a metre behind it) gives one vertical
-// plane to RANSAC at the coarse tolerance of the range, placed between the layers: its offset
-// along the fitted normal is the front layer of the points' distances from the sensor
-// (frontLayer).
+// plane to RANSAC at the coarse tolerance of the range, placed between the layers. Along the
+// fitted normal, the points' distances from the sensor are histogrammed in bins of band_m / 3
+// (smoothed over three: band_m wide); the nearest bin with at least `min_share` of the fullest
+// one starts the front layer, whose local maximum and the median of its points within `band_m`
+// give the plane's offset (along n).
 double frontLayerOffset(const Cloud& points, const Eigen::Vector2d& n,
                         const Eigen::Vector2d& towards, const Eigen::Vector2d& sensor,
                         double band_m, double min_share)
@@ -783,7 +754,31 @@ double frontLayerOffset(const Cloud& points, const Eigen::Vector2d& n,
   ranges.reserve(points.size());
   for (const auto& p : points)
     ranges.push_back(sign * (sensor_offset - Eigen::Vector2d(p.x, p.y).dot(n)));
-  return sensor_offset - sign * frontLayer(ranges, band_m, min_share);
+  const double lo = *std::min_element(ranges.begin(), ranges.end());
+  const double hi = *std::max_element(ranges.begin(), ranges.end());
+  const double bin_m = band_m / 3.0;
+  const auto bins = static_cast<std::size_t>(std::floor((hi - lo) / bin_m)) + 1;
+  std::vector<double> counts(bins, 0.0);
+  for (double r : ranges)
+    counts[static_cast<std::size_t>((r - lo) / bin_m)] += 1.0;
+  // Smoothed over three bins: a layer's noise spreads it over band_m.
+  std::vector<double> smooth(bins, 0.0);
+  for (std::size_t i = 0; i < bins; ++i)
+    smooth[i] = counts[i] + (i > 0 ? counts[i - 1] : 0.0) + (i + 1 < bins ? counts[i + 1] : 0.0);
+  const double peak = *std::max_element(smooth.begin(), smooth.end());
+  std::size_t front = 0;
+  while (front < bins && smooth[front] < min_share * peak)
+    ++front;
+  while (front + 1 < bins && smooth[front + 1] > smooth[front])
+    ++front;
+  const double front_range = lo + (static_cast<double>(front) + 0.5) * bin_m;
+  std::vector<double> layer;
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    if (std::abs(ranges[i] - front_range) <= 0.5 * band_m)
+      layer.push_back(Eigen::Vector2d(points[i].x, points[i].y).dot(n));
+  }
+  return layer.empty() ? sensor_offset - sign * front_range : median(layer);
 }
 
 DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::PointXYZ>& cloud_M,

@@ -43,9 +43,7 @@ std::string validate(const StructureTrackerConfig& c)
       .positive("max_correction_m", c.max_correction_m)
       .require(c.max_correction_m < c.gate_m, "max_correction_m must be below gate_m")
       .positive("max_rms_m", c.max_rms_m)
-      .nonNegative("max_rms_detection_ratio", c.max_rms_detection_ratio)
-      .nonNegative("facade_layer_band_m", c.facade_layer_band_m)
-      .inRange("facade_front_layer_share", c.facade_front_layer_share, 1e-6, 1.0);
+      .nonNegative("max_rms_detection_ratio", c.max_rms_detection_ratio);
   return check.error();
 }
 
@@ -170,27 +168,6 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
       continue;
     if (std::abs(signedDistance(p, &gradient)) <= config_.gate_m)
       used.push_back(p);
-  }
-  if (shape_ == Shape::kFacade && !used.empty() && config_.facade_layer_band_m > 0.0)
-  {
-    // A facade of layers (a mezzanine's beam and railing before its columns, 7.5-32.5 cm
-    // behind): the facade accepted is its front layer (the detector's), so the fit takes the
-    // front layer of what the cloud shows within the gate, not the mean of all its layers,
-    // which moves with what the camera sees and would bias every fix.
-    std::vector<double> behind;  // distance behind the facade's plane, along its normal
-    behind.reserve(used.size());
-    for (const Eigen::Vector3d& p : used)
-      behind.push_back(-normal_M_.dot(p - origin_M_));
-    const double front =
-        frontLayer(behind, config_.facade_layer_band_m, config_.facade_front_layer_share);
-    std::vector<Eigen::Vector3d> layer;
-    layer.reserve(used.size());
-    for (std::size_t i = 0; i < used.size(); ++i)
-    {
-      if (std::abs(behind[i] - front) <= config_.facade_layer_band_m)
-        layer.push_back(used[i]);
-    }
-    used.swap(layer);
   }
   if (used.size() > config_.max_points)
   {

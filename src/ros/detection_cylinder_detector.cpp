@@ -81,8 +81,6 @@ void readTrackerConfig(const ParamReader& params, detection::StructureTracker::C
   params.read("tracker/max_correction_m", &c.max_correction_m);
   params.read("tracker/max_rms_m", &c.max_rms_m);
   params.read("tracker/max_rms_detection_ratio", &c.max_rms_detection_ratio);
-  params.read("tracker/facade_layer_band_m", &c.facade_layer_band_m);
-  params.read("tracker/facade_front_layer_share", &c.facade_front_layer_share);
   const std::string error = detection::validate(c);
   if (!error.empty())
   {

@@ -156,46 +156,6 @@ TEST(StructureTracker, AFacadeAnchoredOnThePlanCorrectsTheDriftBeforeTheAccept)
   EXPECT_NEAR(held.correction_m.y(), 0.0, 1e-3);
 }
 
-TEST(StructureTracker, ALayeredFacadeIsAlignedOnItsFrontLayer)
-{
-  // Given the mezzanine's front accepted at y = 4 (its edge beam and railing), and behind it,
-  // within the gate, columns 10-25 cm deeper that the camera sees more of
-  FacadeFit front;
-  front.centre_m = Eigen::Vector3d(0.0, 4.0, 2.5);
-  front.normal = Eigen::Vector3d(0.0, -1.0, 0.0);
-  front.u1 = Eigen::Vector3d(1.0, 0.0, 0.0);
-  front.width_m = 8.0;
-  front.height_m = 3.0;
-  front.quality.rms_residual_m = 0.09;
-  // Seen 5 cm nearer than it is: the estimate is 5 cm farther from the facade than the MAV.
-  const Eigen::Vector3d drift(0.0, 0.05, 0.0);
-  std::mt19937 rng(7);
-  std::normal_distribution<double> noise(0.0, 0.02);
-  std::vector<Eigen::Vector3d> points;
-  for (double x = -3.0; x <= 3.0; x += 0.05)
-  {
-    for (double z = 2.8; z <= 3.1; z += 0.05)  // the beam
-      points.push_back(Eigen::Vector3d(x, 4.0 + noise(rng), z) - drift);
-    for (double z = 3.9; z <= 4.6; z += 0.1)  // the railing
-      points.push_back(Eigen::Vector3d(x, 4.0 + noise(rng), z) - drift);
-    for (double z = 1.0; z <= 2.8; z += 0.05)  // the columns and what stands behind the beam
-      points.push_back(
-          Eigen::Vector3d(x, 4.1 + 0.15 * (0.5 + 0.5 * std::sin(7.0 * x)) + noise(rng), z) - drift);
-  }
-  const Eigen::Vector3d sensor(0.0, 0.0, 2.5);
-  // When the tracker aligns the cloud on the front layer
-  const StructureAlignment a = StructureTracker(front).align(points, sensor);
-  // Then it measures the drift, not the mean depth of the layers
-  ASSERT_TRUE(a.valid) << a.reason;
-  EXPECT_NEAR(a.correction_m.y(), drift.y(), 0.01);
-  // which every gated point would have biased by more than the drift itself
-  StructureTrackerConfig all_layers;
-  all_layers.facade_layer_band_m = 0.0;
-  const StructureAlignment biased = StructureTracker(front, all_layers).align(points, sensor);
-  ASSERT_TRUE(biased.valid) << biased.reason;
-  EXPECT_GT(std::abs(biased.correction_m.y() - drift.y()), 0.05);
-}
-
 TEST(StructureTracker, TheFloorAndOtherStructuresDoNotPullTheFix)
 {
   const StructureTracker tracker(squarePillar());

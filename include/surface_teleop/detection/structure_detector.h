@@ -19,7 +19,6 @@
 #include <cstddef>
 #include <optional>
 #include <string>
-#include <vector>
 
 namespace surface_teleop
 {
@@ -176,13 +175,6 @@ private:
 
 // Empty when valid; otherwise names the first bad field.
 std::string validate(const StructureDetector::Config& config);
-
-// The front layer of a structure made of layers (a mezzanine's edge beam before its columns,
-// the racks a metre behind): of `ranges` (distances from the sensor along the structure's
-// normal), histogrammed in bins of band_m / 3 and smoothed over three, the nearest bin with at
-// least min_share of the fullest one, climbed to its local maximum; returns the median of the
-// ranges within band_m / 2 of it (NaN when empty). A flat face gives its median.
-double frontLayer(const std::vector<double>& ranges, double band_m, double min_share);
 
 }  // namespace detection
 }  // namespace surface_teleop

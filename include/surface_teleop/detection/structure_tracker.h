@@ -55,11 +55,6 @@ struct StructureTrackerConfig
   // not one flat face (a mezzanine's beam, columns and railing) fits no better in flight than
   // when it was found. (A pillar's section is modelled: max_rms_m.)
   double max_rms_detection_ratio = 1.3;
-  // A facade's fit takes the front layer of the gated points (frontLayer in
-  // structure_detector.h: bins of a third of this, at least facade_front_layer_share of the
-  // fullest), the points within facade_layer_band_m of it; 0: every gated point.
-  double facade_layer_band_m = 0.08;
-  double facade_front_layer_share = 0.3;
 };
 
 // Empty when valid; otherwise names the first bad field.
