@@ -29,7 +29,7 @@
        doc="the facade's depth relief, RMS (doc/cylinder_detector.md: detector/facade_relief_m)"/>
   <arg name="detector_anchor" default="false"
        doc="the detector runs in flight and its Accept anchors the localization on the structure, the surface unchanged"/>
-  <arg name="detector_anchor_on_plan" default="true"
+  <arg name="detector_anchor_on_plan" default="false"
        doc="an anchored facade is tracked where the planned plane puts it (corrects the drift since take-off), not where it was seen (doc/cylinder_detector.md: anchor_on_plan)"/>
   <arg name="scene_file" default="$(find surface_teleop)/config/scenes/warehouse.yaml"
        doc="sim: what the camera sees (doc/scenes.md)"/>

@@ -29,7 +29,7 @@
        doc="on the surface, before the segments, the scripted operator accepts cylinder_detector's
             facade (detect_type) as an anchor: the planned surface stays, the structure's position
             fixes hold the VO's drift (doc/cylinder_detector.md, 'Anchors'); overrides detect"/>
-  <arg name="anchor_on_plan" default="true"
+  <arg name="anchor_on_plan" default="false"
        doc="the anchored facade is placed where the planned plane says it is (its fixes correct the
             VO's drift since take-off) rather than where it was seen (they hold it)"/>
   <arg name="mapping" default="true" doc="tsdf_mapper (needs perception); its map is saved to

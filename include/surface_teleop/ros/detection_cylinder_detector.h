@@ -36,7 +36,7 @@ struct CylinderDetectorParams
   // With accept_sets_surface false and a facade: track it where the planned plane puts it
   // (plane_standoff_m, or the Accept's stand-off, behind the controller's reference), which
   // corrects the drift since take-off; false: where it was seen, which only holds it.
-  bool anchor_on_plan = true;
+  bool anchor_on_plan = false;
   double tf_timeout_s = 0.2;
   std::string map_frame = "map";
   std::string points_topic = "/stereo/points";
