@@ -22,6 +22,7 @@
 #include "surface_teleop/vision/elas_matcher.h"
 #include "surface_teleop/vision/stereo_datasets.h"
 #include "surface_teleop/vision/synthetic_stereo.h"
+#include "thread_cpu_time.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -44,6 +45,8 @@
 
 namespace
 {
+using surface_teleop::bench::threadCpuMs;
+
 using surface_teleop::vision::DisparityErrors;
 using surface_teleop::vision::ElasConfig;
 using surface_teleop::vision::ElasMatcher;
@@ -85,15 +88,6 @@ double medianOf(std::vector<double> values)
   std::sort(values.begin(), values.end());
   const size_t n = values.size();
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
-// CPU time of the calling thread: on the shared machine the time the process waits for a core
-// is not the method's (the cost of sharing the core's caches still is).
-double threadCpuMs()
-{
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
 std::vector<Row> measure(const std::vector<Method>& methods, const StereoDataset& data, int repeats)

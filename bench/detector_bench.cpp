@@ -8,6 +8,7 @@
 //   bench_detector [--trials N] [--frames N] [--case NAME] [--verbose]
 #include "../test/unit/detection_rendered_view.h"
 #include "surface_teleop/detection/structure_detector.h"
+#include "thread_cpu_time.h"
 
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/voxel_grid.h>
@@ -32,6 +33,8 @@ using namespace surface_teleop::detection;
 
 namespace
 {
+using surface_teleop::bench::threadCpuMs;
+
 constexpr double kPi = 3.14159265358979323846;
 
 struct Case
@@ -55,79 +58,23 @@ std::vector<Case> cases()
   const Eigen::Vector3d diagonal(-5.0, -5.0, 0.148);
   // 6 m away facing +x, the pillar 10 deg to the right of the heading.
   const Eigen::Vector3d aside(-5.91, 1.04, 0.148);
+  const Eigen::Vector2d origin(0.0, 0.0);
+  const std::string warehouse = "config/scenes/warehouse.yaml";
+  const PillarShape square = PillarShape::kSquare, round = PillarShape::kRound;
+  // One case per line.
+  // clang-format off
   return {
-      {"warehouse",
-       "config/scenes/warehouse.yaml",
-       ground,
-       0.0,
-       true,
-       PillarShape::kSquare,
-       {0.0, 0.0},
-       r_square},
-      {"warehouse_diagonal",
-       "config/scenes/warehouse.yaml",
-       diagonal,
-       kPi / 4.0,
-       true,
-       PillarShape::kSquare,
-       {0.0, 0.0},
-       r_square},
-      {"warehouse_aside",
-       "config/scenes/warehouse.yaml",
-       aside,
-       0.0,
-       true,
-       PillarShape::kSquare,
-       {0.0, 0.0},
-       r_square},
-      {"clutter",
-       scenes + "clutter.yaml",
-       ground,
-       0.0,
-       true,
-       PillarShape::kSquare,
-       {0.0, 0.0},
-       r_square},
-      {"round",
-       scenes + "round_pillar.yaml",
-       ground,
-       0.0,
-       true,
-       PillarShape::kRound,
-       {0.0, 0.0},
-       0.4},
-      {"thin",
-       scenes + "thin_pillar.yaml",
-       ground,
-       0.0,
-       true,
-       PillarShape::kRound,
-       {0.0, 0.0},
-       0.15},
-      {"two_pillars",
-       scenes + "two_pillars.yaml",
-       ground,
-       0.0,
-       true,
-       PillarShape::kSquare,
-       {0.0, 0.0},
+      {"warehouse", warehouse, ground, 0.0, true, square, origin, r_square},
+      {"warehouse_diagonal", warehouse, diagonal, kPi / 4.0, true, square, origin, r_square},
+      {"warehouse_aside", warehouse, aside, 0.0, true, square, origin, r_square},
+      {"clutter", scenes + "clutter.yaml", ground, 0.0, true, square, origin, r_square},
+      {"round", scenes + "round_pillar.yaml", ground, 0.0, true, round, origin, 0.4},
+      {"thin", scenes + "thin_pillar.yaml", ground, 0.0, true, round, origin, 0.15},
+      {"two_pillars", scenes + "two_pillars.yaml", ground, 0.0, true, square, origin,
        0.8 * r_square},
-      {"no_pillar",
-       scenes + "no_pillar.yaml",
-       ground,
-       0.0,
-       false,
-       PillarShape::kRound,
-       {0.0, 0.0},
-       0.0},
+      {"no_pillar", scenes + "no_pillar.yaml", ground, 0.0, false, round, origin, 0.0},
   };
-}
-
-double threadCpuMs()
-{
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
+  // clang-format on
 }
 
 double quantileOf(std::vector<double> v, double q)

@@ -17,6 +17,7 @@
 #include "surface_teleop/mapping/block_mesher.h"
 #include "surface_teleop/mapping/mapping_evaluation.h"
 #include "surface_teleop/mapping/tsdf_map.h"
+#include "thread_cpu_time.h"
 
 #include <octomap/OcTree.h>
 #include <omp.h>
@@ -36,14 +37,9 @@ using namespace surface_teleop::mapping;
 
 namespace
 {
-constexpr int kMeshEveryFrames = 5;
+using surface_teleop::bench::threadCpuMs;
 
-double threadCpuMs()
-{
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
-}
+constexpr int kMeshEveryFrames = 5;
 
 struct Summary
 {

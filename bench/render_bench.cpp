@@ -3,6 +3,7 @@
 // config/m100_sim.yaml. Budget (issue 4): under 25 ms per pair, median.
 //   bench_render [--repeats N] [--png DIR]   (DIR: left images and depth of one view each)
 #include "surface_teleop/sim/stereo_renderer.h"
+#include "thread_cpu_time.h"
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -21,6 +22,8 @@ using namespace surface_teleop::sim;
 
 namespace
 {
+using surface_teleop::bench::threadCpuMs;
+
 struct View
 {
   double x, y, z, yaw;  // vehicle in the mission's map frame
@@ -68,15 +71,6 @@ std::vector<View> views(const std::string& mission)
     }
   }
   return out;
-}
-
-// CPU time of this thread: the machine is shared, and what the budget bounds is the work on
-// one core, not the waiting for it.
-double threadCpuMs()
-{
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
 }
 
 double median(std::vector<double> v)

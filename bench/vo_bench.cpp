@@ -13,6 +13,7 @@
 #include "surface_teleop/odometry/stereo_odometry.h"
 #include "surface_teleop/odometry/trajectory.h"
 #include "surface_teleop/sim/stereo_renderer.h"
+#include "thread_cpu_time.h"
 
 #include <opencv2/core/utility.hpp>
 
@@ -33,6 +34,8 @@ using namespace surface_teleop;
 
 namespace
 {
+using surface_teleop::bench::threadCpuMs;
+
 constexpr double kFrameRateHz = 20.0;
 constexpr double kGravity = 9.81;
 
@@ -235,13 +238,6 @@ std::vector<Sequence> sequences()
     out.push_back(std::move(s));
   }
   return out;
-}
-
-double threadCpuMs()
-{
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
 }
 
 double percentile(std::vector<double> v, double p)

@@ -287,6 +287,19 @@ std::vector<Eigen::Vector2d> horizontalSample(const Cloud& cluster)
   return points;
 }
 
+// MSAC's cost of a model: the sum over the points of min(|distance to it|, truncation)^2.
+template <typename Distance>
+double msacCost(const std::vector<Eigen::Vector2d>& points, double truncation, Distance distance)
+{
+  double cost = 0.0;
+  for (const auto& xy : points)
+  {
+    const double e = std::min(std::abs(distance(xy)), truncation);
+    cost += e * e;
+  }
+  return cost;
+}
+
 // Round: PCL's cylinder model with normals (axis within axis_max_tilt_deg of vertical) gives the
 // direction the pillar is seen in; the circle itself comes from the silhouette's two tangents and
 // the distance of its middle (the points facing the sensor): r = D sin(h), D - r = the front's
@@ -349,12 +362,9 @@ std::optional<PillarFit> fitRound(const Cloud::Ptr& cluster, const Normals::Ptr&
   auto evaluate = [&](double d)
   {
     const Eigen::Vector2d at = sensor + d * ray;
-    double cost = 0.0;
-    for (const auto& xy : points)
-    {
-      const double e = std::min(std::abs((xy - at).norm() - d * sh), tolerance.inlier_m);
-      cost += e * e;
-    }
+    const double cost =
+        msacCost(points, tolerance.inlier_m,
+                 [&](const Eigen::Vector2d& xy) { return (xy - at).norm() - d * sh; });
     if (cost < best_cost)
     {
       best_cost = cost;
@@ -401,8 +411,8 @@ double squareOutlineDistance(const Eigen::Vector2d& xy, const Eigen::Vector2d& c
 // Square, from any side: the section's orientation and depth searched, its bearing and width
 // taken from the silhouette. A centrally symmetric section seen from afar projects about its
 // centre: the axis lies on the silhouette's middle ray (its image-space edges are right to a
-// pixel, unlike the depth), at a distance D; a square of yaw psi relative to that ray spans
-// (s / 2) (|cos psi| + |sin psi|) on each side of it, so D and psi give the side s. Of all
+// pixel, unlike the depth), at a distance D; for a yaw psi relative to that ray, D and the
+// silhouette's half-angle give the side s (in perspective: halfSideFor). Of all
 // (psi, D), the one whose outline leaves the cluster's points the smallest MSAC cost wins:
 // psi over 90 deg in 2 deg steps, then +-2 deg in 0.25 deg; D from the front's distance to
 // 1.5 half-widths behind it in 1 cm steps. The faces' depth sets D; a yaw error of the faces
@@ -439,7 +449,6 @@ std::optional<PillarFit> fitSquare(const Cloud::Ptr& cluster, const Eigen::Vecto
     return std::nullopt;
   const double front_m = median(front);
   const std::vector<Eigen::Vector2d> points = horizontalSample(*cluster);
-  const double truncation = tolerance.inlier_m;
   struct Pose
   {
     double psi = 0.0, distance = 0.0, half_side = 0.0, cost = 1e300;
@@ -474,18 +483,13 @@ std::optional<PillarFit> fitSquare(const Cloud::Ptr& cluster, const Eigen::Vecto
   };
   auto evaluate = [&](double psi, double distance, Pose* best)
   {
-    // psi: a face normal's angle from the ray towards the sensor side; the half-width of the
-    // section's projection across the ray is half_side (|cos psi| + |sin psi|).
+    // psi: a face normal's angle from the ray towards the sensor side.
     const double half_side = halfSideFor(psi, distance);
     const Eigen::Vector2d centre = sensor + distance * ray;
     const Eigen::Vector2d a = std::cos(psi) * (-ray) + std::sin(psi) * ray_side;
-    double cost = 0.0;
-    for (const auto& xy : points)
-    {
-      const double d =
-          std::min(std::abs(squareOutlineDistance(xy, centre, a, half_side)), truncation);
-      cost += d * d;
-    }
+    const double cost = msacCost(points, tolerance.inlier_m,
+                                 [&](const Eigen::Vector2d& xy)
+                                 { return squareOutlineDistance(xy, centre, a, half_side); });
     if (cost < best->cost)
       *best = {psi, distance, half_side, cost};
   };

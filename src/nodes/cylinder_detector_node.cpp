@@ -10,7 +10,6 @@
 #include "surface_teleop/ControllerStatus.h"
 #include "surface_teleop/SurfaceCandidate.h"
 #include "surface_teleop/detection/structure_detector.h"
-#include "surface_teleop/detection/structure_tracker.h"
 #include "surface_teleop/ros/detection_cylinder_detector.h"
 #include "surface_teleop/ros/param_reader.h"
 #include "surface_teleop/ros/teleop_command_link.h"
@@ -279,12 +278,9 @@ private:
           "status): nothing anchored";
       return false;
     }
-    detection::FacadeFit seen;
-    seen.centre_m = Eigen::Vector3d(candidate_.centre.x, candidate_.centre.y, candidate_.centre.z);
-    seen.normal = Eigen::Vector3d(candidate_.normal.x, candidate_.normal.y, candidate_.normal.z);
     double shift_m = 0.0;
-    const detection::FacadeFit planned =
-        detection::facadeAnchoredOnPlan(seen, reference_M_, standoff_m, &shift_m);
+    const SurfaceCandidate planned =
+        ros_glue::anchoredOnPlan(candidate_, reference_M_, standoff_m, &shift_m);
     std::ostringstream out;
     out.precision(3);
     if (std::abs(shift_m) > params_.tracker.max_correction_m)
@@ -297,9 +293,7 @@ private:
       *message = out.str();
       return false;
     }
-    tracked_.centre.x = planned.centre_m.x();
-    tracked_.centre.y = planned.centre_m.y();
-    tracked_.centre.z = planned.centre_m.z();
+    tracked_ = planned;
     out << "anchored on the plan: the facade seen " << 100.0 * shift_m
         << " cm off its planned place along its normal (the drift since take-off), the surface "
            "unchanged";

@@ -238,6 +238,22 @@ SurfaceCandidate toCandidateMsg(const detection::DetectionResult& result,
   return msg;
 }
 
+namespace
+{
+// A facade candidate's fit.
+detection::FacadeFit facadeOf(const SurfaceCandidate& c)
+{
+  detection::FacadeFit fit;
+  fit.centre_m = eigen(c.centre);
+  fit.normal = eigen(c.normal);
+  fit.u1 = eigen(c.u1);
+  fit.width_m = c.width;
+  fit.height_m = c.plane_height;
+  fit.quality.rms_residual_m = c.rms_residual;
+  return fit;
+}
+}  // namespace
+
 detection::StructureTracker toStructureTracker(const SurfaceCandidate& c,
                                                const detection::StructureTracker::Config& config)
 {
@@ -254,17 +270,18 @@ detection::StructureTracker toStructureTracker(const SurfaceCandidate& c,
     return detection::StructureTracker(fit, config);
   }
   if (c.type == SurfaceCandidate::TYPE_PLANE)
-  {
-    detection::FacadeFit fit;
-    fit.centre_m = eigen(c.centre);
-    fit.normal = eigen(c.normal);
-    fit.u1 = eigen(c.u1);
-    fit.width_m = c.width;
-    fit.height_m = c.plane_height;
-    fit.quality.rms_residual_m = c.rms_residual;
-    return detection::StructureTracker(fit, config);
-  }
+    return detection::StructureTracker(facadeOf(c), config);
   throw std::invalid_argument("no structure to track: " + c.status);
+}
+
+SurfaceCandidate anchoredOnPlan(const SurfaceCandidate& facade, const Eigen::Vector3d& reference_M,
+                                double standoff_m, double* shift_m)
+{
+  const detection::FacadeFit planned =
+      detection::facadeAnchoredOnPlan(facadeOf(facade), reference_M, standoff_m, shift_m);
+  SurfaceCandidate moved = facade;
+  moved.centre = point(planned.centre_m);
+  return moved;
 }
 
 std::string toSetSurfaceRequest(const SurfaceCandidate& c, double standoff_m,

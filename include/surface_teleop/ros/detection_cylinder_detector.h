@@ -67,6 +67,12 @@ SurfaceCandidate toCandidateMsg(const detection::DetectionResult& result,
 detection::StructureTracker toStructureTracker(const SurfaceCandidate& candidate,
                                                const detection::StructureTracker::Config& config);
 
+// A facade candidate moved along its normal to where the planned plane puts it, `standoff_m`
+// behind `reference_M` (the controller's reference on it): detection::facadeAnchoredOnPlan,
+// which also gives `shift_m`.
+SurfaceCandidate anchoredOnPlan(const SurfaceCandidate& facade, const Eigen::Vector3d& reference_M,
+                                double standoff_m, double* shift_m);
+
 // The SetSurface request of a candidate at `standoff_m` (> 0); empty message on success, else
 // why the candidate cannot be set (no structure, poor fit, bad stand-off).
 std::string toSetSurfaceRequest(const SurfaceCandidate& candidate, double standoff_m,
