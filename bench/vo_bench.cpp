@@ -5,7 +5,9 @@
 // at the true first pose, as it does in flight from the mission's initial pose. Targets
 // (issue): ATE RMSE <= 5 cm, end drift <= 0.5 % of the distance, rotation drift <= 0.5
 // deg/min; median <= 10 ms and p99 <= 20 ms per pair on one core.
-//   bench_vo [--out DIR [--frames]] [--only NAME]
+//   bench_vo [--out DIR [--frames]] [--only NAME] [--ours-only] [--variant NAME:key=value,...]
+// Beside ours, on the same frames, runs eVO's plain keyframe chain (<name>/chain; --ours-only
+// leaves it out) and each --variant (ours with the named StereoOdometryConfig fields changed).
 // DIR receives <name>_gt.tum and <name>_est.tum (`evo_ape tum DIR/x_gt.tum DIR/x_est.tum`),
 // with --frames also <name>_frames.csv (per pair: state, tracks, inliers, keyframe, CPU time).
 // The missions' trajectories are read from test/data/trajectories/<name>.tum when present
@@ -247,12 +249,124 @@ double percentile(std::vector<double> v, double p)
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(p * v.size()))];
 }
+// One VO fed the sequence's frames, with what the table prints.
+struct Run
+{
+  std::string name;
+  odometry::StereoOdometry vo;
+  odometry::Trajectory estimate;
+  std::vector<double> cpu_ms, wall_ms;
+  int lost = 0;
+  std::uint32_t keyframes = 0;
+  std::string first_reason;
+  std::ofstream frames;
+
+  Run(std::string run_name, const vision::StereoCameraConfig& camera,
+      const Eigen::Isometry3d& T_B_C, const odometry::StereoOdometry::Config& config)
+    : name(std::move(run_name)), vo(camera, T_B_C, config)
+  {
+  }
+
+  void process(const odometry::StampedPose& truth, const sim::StereoRenderer::Frame& frame)
+  {
+    // As in flight: the first frame, and the first after a LOST one, are anchored on the
+    // estimator's pose (here the ground truth).
+    if (vo.needsAnchor())
+      vo.reset(truth.T_M_B);
+    const double cpu0 = threadCpuMs();
+    const odometry::StereoOdometry::Result result =
+        vo.process(truth.stamp_s, frame.left, frame.right);
+    cpu_ms.push_back(threadCpuMs() - cpu0);
+    wall_ms.push_back(result.processing_time_ms);
+    if (frames.is_open())
+      frames << truth.stamp_s << ',' << static_cast<int>(result.state) << ','
+             << result.features_tracked << ',' << result.inliers << ',' << result.keyframe_id << ','
+             << cpu_ms.back() << ",\"" << result.reason << "\"\n";
+    if (result.state == odometry::StereoOdometry::State::kOk)
+    {
+      estimate.append(truth.stamp_s, result.T_M_B);
+      keyframes = result.keyframe_id;
+    }
+    else
+    {
+      ++lost;
+      if (first_reason.empty())
+        first_reason = result.reason;
+    }
+  }
+};
+
+// --variant NAME:key=value,...: one more VO beside ours, with some fields changed.
+struct Variant
+{
+  std::string name;
+  std::vector<std::pair<std::string, double>> fields;
+};
+
+bool parseVariant(const std::string& text, Variant* variant)
+{
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos || colon == 0)
+    return false;
+  variant->name = text.substr(0, colon);
+  std::string rest = text.substr(colon + 1);
+  while (!rest.empty())
+  {
+    const size_t comma = rest.find(',');
+    const std::string item = rest.substr(0, comma);
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos)
+      return false;
+    variant->fields.emplace_back(item.substr(0, eq), std::atof(item.c_str() + eq + 1));
+    rest = comma == std::string::npos ? std::string() : rest.substr(comma + 1);
+  }
+  return true;
+}
+
+// False when `key` is not one of the fields a variant may change.
+bool setField(odometry::StereoOdometry::Config* c, const std::string& key, double value)
+{
+  if (key == "window_keyframes")
+    c->window_keyframes = static_cast<int>(value);
+  else if (key == "window_iterations")
+    c->window_iterations = static_cast<int>(value);
+  else if (key == "window_max_error_px")
+    c->window_max_error_px = value;
+  else if (key == "track_from_reference")
+    c->track_from_reference = value != 0.0;
+  else if (key == "rereference_at_keyframes")
+    c->rereference_at_keyframes = value != 0.0;
+  else if (key == "reference_klt_levels")
+    c->reference_klt_levels = static_cast<int>(value);
+  else if (key == "max_forward_backward_error_px")
+    c->max_forward_backward_error_px = value;
+  else if (key == "keyframe_inlier_ratio")
+    c->keyframe_inlier_ratio = value;
+  else if (key == "min_keyframe_inliers")
+    c->min_keyframe_inliers = static_cast<int>(value);
+  else if (key == "klt_window_px")
+    c->klt_window_px = static_cast<int>(value);
+  else if (key == "max_features_per_cell")
+    c->max_features_per_cell = static_cast<int>(value);
+  else
+    return false;
+  return true;
+}
+
+// "plane/chain" -> "plane_chain" for the files of --out.
+std::string fileName(std::string name)
+{
+  std::replace(name.begin(), name.end(), '/', '_');
+  return name;
+}
 }  // namespace
 
 int main(int argc, char** argv)
 {
   std::string out_dir, only;
   bool frames_csv = false;  // --frames: <out>/<name>_frames.csv, one row per pair
+  bool ours_only = false;   // --ours-only: without eVO's plain chain beside ours
+  std::vector<Variant> variants;
   for (int i = 1; i < argc; ++i)
   {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
@@ -261,9 +375,30 @@ int main(int argc, char** argv)
       only = argv[++i];
     else if (!std::strcmp(argv[i], "--frames"))
       frames_csv = true;
+    else if (!std::strcmp(argv[i], "--ours-only"))
+      ours_only = true;
+    else if (!std::strcmp(argv[i], "--variant") && i + 1 < argc)
+    {
+      Variant v;
+      odometry::StereoOdometry::Config probe;
+      if (!parseVariant(argv[++i], &v))
+      {
+        std::fprintf(stderr, "bench_vo: --variant wants NAME:key=value,... (got '%s')\n", argv[i]);
+        return 2;
+      }
+      for (const auto& [key, value] : v.fields)
+        if (!setField(&probe, key, value))
+        {
+          std::fprintf(stderr, "bench_vo: --variant: no field '%s' to change\n", key.c_str());
+          return 2;
+        }
+      variants.push_back(v);
+    }
     else
     {
-      std::fprintf(stderr, "usage: bench_vo [--out DIR [--frames]] [--only NAME]\n");
+      std::fprintf(stderr,
+                   "usage: bench_vo [--out DIR [--frames]] [--only NAME] [--ours-only] [--variant "
+                   "NAME:key=value,...]...\n");
       return 2;
     }
   }
@@ -285,7 +420,7 @@ int main(int argc, char** argv)
 
   std::printf("bench_vo: %s, 640x480 at %.0f Hz, one thread; errors without alignment\n",
               scene_file.c_str(), kFrameRateHz);
-  std::printf("%-12s %6s %8s %8s %8s %7s %9s %5s %5s %7s %7s %7s\n", "sequence", "frames", "dist_m",
+  std::printf("%-15s %6s %8s %8s %8s %7s %9s %5s %5s %7s %7s %7s\n", "sequence", "frames", "dist_m",
               "ate_cm", "max_cm", "end_%", "rot_d/min", "lost", "kf", "med_ms", "p99_ms",
               "wall_ms");
   std::vector<double> all_cpu_ms;
@@ -308,62 +443,61 @@ int main(int argc, char** argv)
     const char* floor = std::getenv("SURFACE_TELEOP_VO_BENCH_FLOOR");
     if (!(floor && std::string(floor) == "off"))
       vo_config.min_landmark_z_m = -0.25;
-    odometry::StereoOdometry vo(camera, rig.leftInBase(), vo_config);
-
-    odometry::Trajectory estimate;
-    std::vector<double> cpu_ms, wall_ms;
-    int lost = 0;
-    std::uint32_t keyframes = 0;
-    std::string first_reason;
-    std::ofstream frames;
-    if (frames_csv && !out_dir.empty())
+    // Ours (the defaults) and, on the same frames, eVO's plain chain: frame-to-frame tracks
+    // and each keyframe's landmarks from its pose alone (no window adjustment).
+    std::vector<Run> runs;
+    runs.emplace_back(seq.name, camera, rig.leftInBase(), vo_config);
+    if (!ours_only)
     {
-      frames.open(out_dir + "/" + seq.name + "_frames.csv");
-      frames << "stamp_s,state,features_tracked,inliers,keyframe_id,cpu_ms,reason\n";
+      odometry::StereoOdometry::Config chain = vo_config;
+      chain.window_keyframes = 1;
+      chain.track_from_reference = false;
+      chain.rereference_at_keyframes = false;
+      runs.emplace_back(seq.name + "/chain", camera, rig.leftInBase(), chain);
     }
+    for (const Variant& v : variants)
+    {
+      odometry::StereoOdometry::Config changed = vo_config;
+      for (const auto& [key, value] : v.fields)
+        setField(&changed, key, value);
+      const std::string why = odometry::validate(changed);
+      if (!why.empty())
+      {
+        std::fprintf(stderr, "bench_vo: --variant %s: %s\n", v.name.c_str(), why.c_str());
+        return 2;
+      }
+      runs.emplace_back(seq.name + "/" + v.name, camera, rig.leftInBase(), changed);
+    }
+    for (Run& run : runs)
+      if (frames_csv && !out_dir.empty())
+      {
+        run.frames.open(out_dir + "/" + fileName(run.name) + "_frames.csv");
+        run.frames << "stamp_s,state,features_tracked,inliers,keyframe_id,cpu_ms,reason\n";
+      }
     for (const odometry::StampedPose& truth : seq.ground_truth.poses())
     {
-      // As in flight: the first frame, and the first after a LOST one, are anchored on the
-      // estimator's pose (here the ground truth).
-      if (vo.needsAnchor())
-        vo.reset(truth.T_M_B);
       const sim::StereoRenderer::Frame frame = renderer.render(truth.T_M_B * rig.leftInBase());
-      const double cpu0 = threadCpuMs();
-      const odometry::StereoOdometry::Result result =
-          vo.process(truth.stamp_s, frame.left, frame.right);
-      cpu_ms.push_back(threadCpuMs() - cpu0);
-      wall_ms.push_back(result.processing_time_ms);
-      if (frames.is_open())
-        frames << truth.stamp_s << ',' << static_cast<int>(result.state) << ','
-               << result.features_tracked << ',' << result.inliers << ',' << result.keyframe_id
-               << ',' << cpu_ms.back() << ",\"" << result.reason << "\"\n";
-      if (result.state == odometry::StereoOdometry::State::kOk)
-      {
-        estimate.append(truth.stamp_s, result.T_M_B);
-        keyframes = result.keyframe_id;
-      }
-      else
-      {
-        ++lost;
-        if (first_reason.empty())
-          first_reason = result.reason;
-      }
+      for (Run& run : runs)
+        run.process(truth, frame);
     }
-    all_cpu_ms.insert(all_cpu_ms.end(), cpu_ms.begin(), cpu_ms.end());
-    const odometry::TrajectoryErrors e = odometry::compare(seq.ground_truth, estimate);
-    std::printf("%-12s %6zu %8.1f %8.2f %8.2f %7.2f %9.2f %5d %5u %7.2f %7.2f %7.2f\n",
-                seq.name.c_str(), seq.ground_truth.size(), e.distance_m, 100.0 * e.ate_rmse_m,
-                100.0 * e.max_error_m, e.end_drift_percent, e.rotation_drift_deg_per_min, lost,
-                keyframes, percentile(cpu_ms, 0.5), percentile(cpu_ms, 0.99),
-                percentile(wall_ms, 0.5));
-    if (!first_reason.empty())
-      std::printf("%-12s first LOST: %s\n", "", first_reason.c_str());
+    for (Run& run : runs)
+    {
+      if (run.name == seq.name)
+        all_cpu_ms.insert(all_cpu_ms.end(), run.cpu_ms.begin(), run.cpu_ms.end());
+      const odometry::TrajectoryErrors e = odometry::compare(seq.ground_truth, run.estimate);
+      std::printf("%-15s %6zu %8.1f %8.2f %8.2f %7.2f %9.2f %5d %5u %7.2f %7.2f %7.2f\n",
+                  run.name.c_str(), seq.ground_truth.size(), e.distance_m, 100.0 * e.ate_rmse_m,
+                  100.0 * e.max_error_m, e.end_drift_percent, e.rotation_drift_deg_per_min,
+                  run.lost, run.keyframes, percentile(run.cpu_ms, 0.5),
+                  percentile(run.cpu_ms, 0.99), percentile(run.wall_ms, 0.5));
+      if (!run.first_reason.empty())
+        std::printf("%-15s first LOST: %s\n", "", run.first_reason.c_str());
+      if (!out_dir.empty())
+        run.estimate.saveTum(out_dir + "/" + fileName(run.name) + "_est.tum");
+    }
     std::fflush(stdout);
     if (!out_dir.empty())
-    {
       seq.ground_truth.saveTum(out_dir + "/" + seq.name + "_gt.tum");
-      estimate.saveTum(out_dir + "/" + seq.name + "_est.tum");
-    }
   }
   std::printf(
       "all: per pair %.2f ms median, %.2f ms p99 of CPU time on one core "
@@ -372,5 +506,9 @@ int main(int argc, char** argv)
   for (const Sequence& seq : all)
     if (only.empty() || seq.name == only)
       std::printf("  %-12s %s\n", seq.name.c_str(), seq.description.c_str());
+  if (!ours_only)
+    std::printf(
+        "  <name>/chain: eVO's plain keyframe chain on the same frames (frame-to-frame "
+        "tracks, no window adjustment)\n");
   return 0;
 }

@@ -4,7 +4,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d video calib3d)
 
 surface_teleop_core_library(odometry
   SOURCES src/odometry/stereo_odometry.cpp src/odometry/pose_refinement.cpp
-          src/odometry/trajectory.cpp
+          src/odometry/trajectory.cpp src/odometry/window_adjustment.cpp
   LIBS surface_teleop_vision opencv_core opencv_imgproc opencv_features2d opencv_video
        opencv_calib3d
   INCLUDES ${OpenCV_INCLUDE_DIRS})
@@ -22,6 +22,8 @@ if(TARGET odometry_stereo_odometry_test)
   target_compile_definitions(odometry_stereo_odometry_test PRIVATE
                              SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+surface_teleop_unit_test(odometry_window_adjustment_test
+  SOURCES test/unit/odometry_window_adjustment_test.cpp LIBS surface_teleop_odometry)
 surface_teleop_unit_test(odometry_trajectory_test
   SOURCES test/unit/odometry_trajectory_test.cpp LIBS surface_teleop_odometry)
 

@@ -25,12 +25,17 @@ min_patch_contrast_noise_ratio: 1.5
 min_feature_distance_px: 10.0  # a new corner keeps this far from tracked ones
 border_px: 12  # corners this close to the image edge are ignored
 
-# KLT tracking in the left image, frame to frame
+# KLT tracking in the left image
 klt_window_px: 21
 klt_pyramid_levels: 3
 klt_iterations: 20
 # Forward-backward check: a track is kept when tracking it back lands within this.
 max_forward_backward_error_px: 0.7
+# Each landmark tracked from its pixel in its reference keyframe (no frame-to-frame wander),
+# checked by tracking back there over reference_klt_levels; false: eVO's frame-to-frame tracks.
+track_from_reference: true
+rereference_at_keyframes: true  # each keyframe becomes the reference of what it still tracks
+reference_klt_levels: 1
 
 # stereo matching at keyframes: ZNCC row search, then LK sub-pixel refinement
 stereo_patch_px: 9  # side of the ZNCC patch (odd)
@@ -59,6 +64,12 @@ keyframe_inlier_ratio: 0.6
 min_keyframe_inliers: 120
 keyframe_max_translation_m: 1.0
 keyframe_max_rotation_rad: 0.35
+
+# windowed bundle adjustment of the last keyframes (the oldest held) and their landmarks, on
+# their left pixels and right matches, run on the frame after each keyframe; 1: off
+window_keyframes: 6
+window_iterations: 5
+window_max_error_px: 2.0  # observations the adjusted window leaves further are dropped
 
 # plausibility of the input and of the result
 min_features: 40  # corners (or tracks) needed to estimate a pose

@@ -1,5 +1,7 @@
 #include "surface_teleop/odometry/pose_refinement.h"
 
+#include "rotation_tools.h"
+
 #include <Eigen/Cholesky>
 
 #include <cmath>
@@ -9,28 +11,10 @@ namespace surface_teleop
 {
 namespace odometry
 {
-namespace
-{
-Eigen::Matrix3d skew(const Eigen::Vector3d& v)
-{
-  Eigen::Matrix3d s;
-  s << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return s;
-}
-
-Eigen::Matrix3d expSO3(const Eigen::Vector3d& theta)
-{
-  const double angle = theta.norm();
-  if (angle < 1e-12)
-    return Eigen::Matrix3d::Identity() + skew(theta);
-  return Eigen::AngleAxisd(angle, theta / angle).toRotationMatrix();
-}
-
-double huberWeight(double error, double threshold)
-{
-  return error <= threshold ? 1.0 : threshold / error;
-}
-}  // namespace
+using detail::expSO3;
+using detail::huberCost;
+using detail::huberWeight;
+using detail::skew;
 
 double reprojectionError(const Eigen::Vector3d& p_M, const Eigen::Vector2d& pixel,
                          const vision::StereoCameraConfig& camera, const Eigen::Isometry3d& T_C_M)
@@ -95,11 +79,7 @@ PoseRefinementResult refinePose(const std::vector<Eigen::Vector3d>& points_M,
       J.rightCols<3>() = J_proj * R_C_M * skew(d_M);
       H.noalias() += w * J.transpose() * J;
       g.noalias() += w * J.transpose() * r;
-      // Huber cost scaled to pixels^2: e^2 inside, 2 k e - k^2 outside.
-      weighted_sq += e <= config.huber_threshold_px
-                         ? e * e
-                         : 2.0 * config.huber_threshold_px * e -
-                               config.huber_threshold_px * config.huber_threshold_px;
+      weighted_sq += huberCost(e, config.huber_threshold_px);
       ++used;
     }
     if (used < 4)

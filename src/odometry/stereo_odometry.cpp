@@ -1,6 +1,7 @@
 #include "surface_teleop/odometry/stereo_odometry.h"
 
 #include "surface_teleop/odometry/pose_refinement.h"
+#include "surface_teleop/odometry/window_adjustment.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
@@ -124,6 +125,8 @@ std::string validate(const StereoOdometryConfig& c)
   check(why, c.klt_iterations >= 1, "klt_iterations", ">= 1", c.klt_iterations);
   check(why, c.max_forward_backward_error_px > 0.0, "max_forward_backward_error_px", "> 0",
         c.max_forward_backward_error_px);
+  check(why, c.reference_klt_levels >= 0 && c.reference_klt_levels <= c.klt_pyramid_levels,
+        "reference_klt_levels", "in [0, klt_pyramid_levels]", c.reference_klt_levels);
   check(why, c.max_stereo_row_error_px > 0.0, "max_stereo_row_error_px", "> 0",
         c.max_stereo_row_error_px);
   check(why, c.min_disparity_px > 0.0, "min_disparity_px", "> 0", c.min_disparity_px);
@@ -156,6 +159,10 @@ std::string validate(const StereoOdometryConfig& c)
         c.keyframe_max_translation_m);
   check(why, c.keyframe_max_rotation_rad > 0.0, "keyframe_max_rotation_rad", "> 0",
         c.keyframe_max_rotation_rad);
+  check(why, c.window_keyframes >= 1 && c.window_keyframes <= 20, "window_keyframes", "in [1, 20]",
+        c.window_keyframes);
+  check(why, c.window_iterations >= 1, "window_iterations", ">= 1", c.window_iterations);
+  check(why, c.window_max_error_px > 0.0, "window_max_error_px", "> 0", c.window_max_error_px);
   check(why, c.min_features >= c.min_inliers, "min_features", ">= min_inliers", c.min_features);
   check(why, c.min_mean_gray >= 0.0 && c.min_mean_gray < c.max_mean_gray, "min_mean_gray",
         "in [0, max_mean_gray)", c.min_mean_gray);
@@ -190,10 +197,19 @@ void StereoOdometry::reset(const Eigen::Isometry3d& T_M_B, const Matrix6d& covar
   initialize_next_ = true;
   anchored_ = true;
   landmarks_.clear();
+  clearWindow();
   last_tracks_.clear();
   has_last_stamp_ = false;
   T_Cprev_C_last_ = Eigen::Isometry3d::Identity();
   last_dt_s_ = 0.0;
+}
+
+void StereoOdometry::clearWindow()
+{
+  adjustment_pending_ = false;
+  window_points_.clear();
+  window_.clear();
+  reference_pyramids_.clear();
 }
 
 StereoOdometry::Result StereoOdometry::fail(Result result, const std::string& reason)
@@ -204,6 +220,7 @@ StereoOdometry::Result StereoOdometry::fail(Result result, const std::string& re
   anchored_ = false;
   initialize_next_ = false;
   landmarks_.clear();
+  clearWindow();
   has_last_stamp_ = false;
   return result;
 }
@@ -300,10 +317,7 @@ int StereoOdometry::addLandmarks(const cv::Mat& left, const cv::Mat& right,
   const std::vector<cv::Point2f> corners = detectCorners(left, estimateNoise(left));
   if (corners.empty())
     return 0;
-
-  cv::Mat right_scaled = right;
-  if (std::abs(right_gain_ - 1.0) > 1e-3)
-    right.convertTo(right_scaled, CV_8U, right_gain_);
+  const cv::Mat& right_scaled = right;
 
   // Stereo matching (eVO's mapping step): a ZNCC search along the rectified row over the
   // whole disparity range, accepted only when unambiguous (the cladding's ribs and the
@@ -345,10 +359,179 @@ int StereoOdometry::addLandmarks(const cv::Mat& left, const cv::Mat& right,
     const Eigen::Vector3d p_M = T_M_C * p_C;
     if (p_M.z() < config_.min_landmark_z_m)
       continue;
-    landmarks_.push_back(Landmark{p_M, left_points[i], true});
+    landmarks_.push_back(
+        Landmark{p_M, left_points[i], true, next_landmark_id_++, keyframe_id_, left_points[i]});
+    if (windowEnabled())
+      observe(landmarks_.back(), in_right[i].x);
     ++added;
   }
   return added;
+}
+
+std::vector<double> StereoOdometry::matchTrackedInRight(const cv::Mat& left, const cv::Mat& right,
+                                                        const Eigen::Isometry3d& T_M_C) const
+{
+  // The disparity the landmark's position predicts seeds a one-level LK from the left pixel;
+  // the match must keep to the row and to that disparity within a pixel, as a new landmark's.
+  std::vector<double> right_u(landmarks_.size(), -1.0);
+  std::vector<cv::Point2f> left_points, in_right;
+  std::vector<size_t> index;
+  std::vector<float> predicted;
+  const Eigen::Isometry3d T_C_M = T_M_C.inverse();
+  for (size_t i = 0; i < landmarks_.size(); ++i)
+  {
+    const Eigen::Vector3d p_C = T_C_M * landmarks_[i].p_M;
+    if (p_C.z() <= 0.1)
+      continue;
+    const double disparity = camera_.fx_px * camera_.baseline_m / p_C.z();
+    const cv::Point2f& pixel = landmarks_[i].pixel;
+    if (disparity < config_.min_disparity_px || disparity > config_.max_disparity_px ||
+        pixel.x - disparity < config_.border_px * 0.5)
+      continue;
+    left_points.push_back(pixel);
+    in_right.emplace_back(pixel.x - static_cast<float>(disparity), pixel.y);
+    predicted.push_back(static_cast<float>(disparity));
+    index.push_back(i);
+  }
+  if (left_points.empty())
+    return right_u;
+  const cv::Size window(config_.klt_window_px, config_.klt_window_px);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                  config_.klt_iterations, 0.01);
+  std::vector<std::uint8_t> status;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(left, right, left_points, in_right, status, error, window, 0, criteria,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  for (size_t k = 0; k < left_points.size(); ++k)
+  {
+    const double disparity = left_points[k].x - in_right[k].x;
+    if (status[k] &&
+        std::abs(in_right[k].y - left_points[k].y) <= config_.max_stereo_row_error_px &&
+        std::abs(disparity - predicted[k]) <= 1.0 && disparity >= config_.min_disparity_px &&
+        disparity <= config_.max_disparity_px)
+      right_u[index[k]] = in_right[k].x;
+  }
+  return right_u;
+}
+
+void StereoOdometry::observe(const Landmark& landmark, double right_u)
+{
+  auto it = window_points_.find(landmark.id);
+  if (it == window_points_.end())
+    it = window_points_.emplace(landmark.id, WindowPoint{landmark.p_M, {}}).first;
+  it->second.observations.push_back(KeyframeObservation{
+      keyframe_id_, Eigen::Vector2d(landmark.pixel.x, landmark.pixel.y), right_u});
+}
+
+Eigen::Isometry3d StereoOdometry::addKeyframe(const cv::Mat& left, const cv::Mat& right,
+                                              const Eigen::Isometry3d& T_M_C, int* added)
+{
+  cv::Mat right_scaled = right;
+  if (std::abs(right_gain_ - 1.0) > 1e-3)
+    right.convertTo(right_scaled, CV_8U, right_gain_);
+  if (windowEnabled())
+  {
+    const std::vector<double> right_u = matchTrackedInRight(left, right_scaled, T_M_C);
+    for (size_t i = 0; i < landmarks_.size(); ++i)
+      observe(landmarks_[i], right_u[i]);
+  }
+  if (config_.rereference_at_keyframes)
+    for (Landmark& l : landmarks_)
+    {
+      l.reference_keyframe = keyframe_id_;
+      l.reference_pixel = l.pixel;
+    }
+  *added = addLandmarks(left, right_scaled, T_M_C);
+  if (config_.track_from_reference && !landmarks_.empty())
+    reference_pyramids_[keyframe_id_] = last_pyramid_;
+  if (!windowEnabled())
+    return T_M_C;
+
+  window_.push_back(WindowKeyframeState{keyframe_id_, T_M_C});
+  while (static_cast<int>(window_.size()) > config_.window_keyframes)
+  {
+    const std::uint32_t oldest = window_.front().id;
+    window_.pop_front();
+    for (auto it = window_points_.begin(); it != window_points_.end();)
+    {
+      std::vector<KeyframeObservation>& o = it->second.observations;
+      o.erase(std::remove_if(o.begin(), o.end(),
+                             [oldest](const KeyframeObservation& x)
+                             { return x.keyframe_id == oldest; }),
+              o.end());
+      it = o.empty() ? window_points_.erase(it) : std::next(it);
+    }
+  }
+  // The adjustment runs at the start of the next frame (eVO's mapping thread, on one core): a
+  // keyframe's frame already pays for the new corners' stereo matching.
+  adjustment_pending_ = window_.size() >= 2;
+  return window_.back().T_M_C;
+}
+
+void StereoOdometry::adjustWindowedKeyframes()
+{
+  // The window in adjustWindow's terms: keyframes by position (the oldest held), landmarks in
+  // the order of window_points_.
+  std::vector<WindowKeyframe> keyframes;
+  for (const WindowKeyframeState& k : window_)
+    keyframes.push_back(WindowKeyframe{k.T_M_C, keyframes.empty()});
+  const std::uint32_t first_id = window_.front().id;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::uint64_t> ids;
+  std::vector<WindowObservation> observations;
+  points.reserve(window_points_.size());
+  ids.reserve(window_points_.size());
+  for (const auto& [id, point] : window_points_)
+  {
+    // A landmark seen at one keyframe only is fitted exactly by its own position: it tells the
+    // poses nothing and is left out.
+    if (point.observations.size() < 2)
+      continue;
+    for (const KeyframeObservation& o : point.observations)
+      observations.push_back(WindowObservation{static_cast<int>(o.keyframe_id - first_id),
+                                               static_cast<int>(points.size()), o.pixel,
+                                               o.right_u});
+    ids.push_back(id);
+    points.push_back(point.p_M);
+  }
+  WindowAdjustmentConfig adjustment;
+  adjustment.iterations = config_.window_iterations;
+  adjustment.huber_threshold_px = config_.huber_threshold_px;
+  if (!adjustWindow(camera_, observations, &keyframes, &points, adjustment).valid)
+    return;
+
+  for (size_t k = 0; k < window_.size(); ++k)
+    window_[k].T_M_C = keyframes[k].T_M_C;
+  // Back into the window, without the observations the adjusted window does not explain.
+  for (size_t j = 0; j < ids.size(); ++j)
+  {
+    WindowPoint& point = window_points_[ids[j]];
+    point.p_M = points[j];
+    std::vector<KeyframeObservation>& o = point.observations;
+    o.erase(std::remove_if(o.begin(), o.end(),
+                           [&](const KeyframeObservation& x)
+                           {
+                             const WindowObservation w{0, 0, x.pixel, x.right_u};
+                             return observationError(camera_, w,
+                                                     keyframes[x.keyframe_id - first_id].T_M_C,
+                                                     points[j]) > config_.window_max_error_px;
+                           }),
+            o.end());
+    if (o.empty())
+      window_points_.erase(ids[j]);
+  }
+  // The tracked landmarks follow; one no longer explained at this keyframe stops.
+  size_t kept = 0;
+  for (size_t i = 0; i < landmarks_.size(); ++i)
+  {
+    const auto it = window_points_.find(landmarks_[i].id);
+    if (it == window_points_.end() || it->second.observations.back().keyframe_id != keyframe_id_)
+      continue;
+    landmarks_[kept] = landmarks_[i];
+    landmarks_[kept].p_M = it->second.p_M;
+    ++kept;
+  }
+  landmarks_.resize(kept);
 }
 
 bool StereoOdometry::rowSearch(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& corner,
@@ -430,8 +613,9 @@ bool StereoOdometry::rowSearch(const cv::Mat& left, const cv::Mat& right, const 
 void StereoOdometry::track(const Eigen::Isometry3d& T_M_C_predicted,
                            const std::vector<cv::Mat>& pyramid)
 {
-  // KLT from the previous left image, seeded where the motion model puts each landmark (fast
-  // yaw moves the whole image by tens of pixels per frame), with a forward-backward check.
+  // KLT seeded where the motion model puts each landmark (fast yaw moves the whole image by
+  // tens of pixels per frame), from its reference keyframe or from the previous left image,
+  // with a forward-backward check.
   const Eigen::Isometry3d T_C_M = T_M_C_predicted.inverse();
   std::vector<cv::Point2f> previous(landmarks_.size()), next(landmarks_.size());
   for (size_t i = 0; i < landmarks_.size(); ++i)
@@ -451,6 +635,11 @@ void StereoOdometry::track(const Eigen::Isometry3d& T_M_C_predicted,
   }
   if (landmarks_.empty())
     return;
+  if (config_.track_from_reference)
+  {
+    trackFromReferences(next, pyramid);
+    return;
+  }
   const cv::Size window(config_.klt_window_px, config_.klt_window_px);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
                                   config_.klt_iterations, 0.01);
@@ -475,6 +664,58 @@ void StereoOdometry::track(const Eigen::Isometry3d& T_M_C_predicted,
     ++kept;
   }
   landmarks_.resize(kept);
+}
+
+void StereoOdometry::trackFromReferences(const std::vector<cv::Point2f>& predicted,
+                                         const std::vector<cv::Mat>& pyramid)
+{
+  // One forward and one backward LK per reference keyframe still in use (one when every
+  // keyframe re-references its landmarks). The backward pass starts on the reference pixel,
+  // where a good track lands: reference_klt_levels is enough for it.
+  std::unordered_map<std::uint32_t, std::vector<size_t>> by_reference;
+  for (size_t i = 0; i < landmarks_.size(); ++i)
+    by_reference[landmarks_[i].reference_keyframe].push_back(i);
+  const cv::Size window(config_.klt_window_px, config_.klt_window_px);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
+                                  config_.klt_iterations, 0.01);
+  const float b = static_cast<float>(config_.border_px) * 0.5f;
+  std::vector<bool> keep(landmarks_.size(), false);
+  for (const auto& [keyframe, members] : by_reference)
+  {
+    const auto reference = reference_pyramids_.find(keyframe);
+    if (reference == reference_pyramids_.end())
+      continue;
+    std::vector<cv::Point2f> from, to, back;
+    for (size_t i : members)
+    {
+      from.push_back(landmarks_[i].reference_pixel);
+      to.push_back(predicted[i]);
+    }
+    back = from;
+    std::vector<std::uint8_t> status, back_status;
+    std::vector<float> error;
+    cv::calcOpticalFlowPyrLK(reference->second, pyramid, from, to, status, error, window,
+                             config_.klt_pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+    cv::calcOpticalFlowPyrLK(pyramid, reference->second, to, back, back_status, error, window,
+                             config_.reference_klt_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+    for (size_t k = 0; k < members.size(); ++k)
+    {
+      const cv::Point2f& p = to[k];
+      if (!status[k] || !back_status[k] || p.x < b || p.y < b || p.x >= camera_.width_px - b ||
+          p.y >= camera_.height_px - b ||
+          cv::norm(back[k] - from[k]) > config_.max_forward_backward_error_px)
+        continue;
+      keep[members[k]] = true;
+      landmarks_[members[k]].pixel = p;
+    }
+  }
+  size_t kept = 0;
+  for (size_t i = 0; i < landmarks_.size(); ++i)
+    if (keep[i])
+      landmarks_[kept++] = landmarks_[i];
+  landmarks_.resize(kept);
+  for (auto it = reference_pyramids_.begin(); it != reference_pyramids_.end();)
+    it = by_reference.count(it->first) ? std::next(it) : reference_pyramids_.erase(it);
 }
 
 bool StereoOdometry::estimatePose(const Eigen::Isometry3d& T_M_C_predicted,
@@ -650,11 +891,12 @@ StereoOdometry::Result StereoOdometry::processFrame(double stamp_s, const cv::Ma
     const Eigen::Isometry3d T_M_C = T_M_B_anchor_ * T_B_C_;
     landmarks_.clear();
     last_pyramid_ = std::move(pyramid);
-    const int added = addLandmarks(left, right, T_M_C);
+    ++keyframe_id_;
+    int added = 0;
+    addKeyframe(left, right, T_M_C, &added);
     if (added < config_.min_inliers)
       return fail(result, formatted("too few features (%.0f stereo landmarks)", added));
     initialize_next_ = false;
-    ++keyframe_id_;
     T_M_C_keyframe_ = T_M_C;
     keyframe_landmarks_ = added;
     keyframe_covariance_ = anchor_covariance_;
@@ -674,6 +916,16 @@ StereoOdometry::Result StereoOdometry::processFrame(double stamp_s, const cv::Ma
     for (const Landmark& l : landmarks_)
       last_tracks_.push_back(Track{l.pixel, true});
     return result;
+  }
+
+  if (adjustment_pending_)
+  {
+    // The last frame was a keyframe: its pose (and the motion model's end) move with the
+    // window's adjustment, the landmarks too, before this frame is tracked against them.
+    adjustment_pending_ = false;
+    adjustWindowedKeyframes();
+    T_M_C_keyframe_ = window_.back().T_M_C;
+    T_M_C_last_ = T_M_C_keyframe_;
   }
 
   // Constant-velocity prediction of the camera (scaled to this frame's time step).
@@ -743,14 +995,16 @@ StereoOdometry::Result StereoOdometry::processFrame(double stamp_s, const cv::Ma
     keyframe_covariance_.topLeftCorner<3, 3>() += sigma_t * sigma_t * Eigen::Matrix3d::Identity();
     keyframe_covariance_.bottomRightCorner<3, 3>() +=
         sigma_r * sigma_r * Eigen::Matrix3d::Identity();
+    // With the window on, this keyframe's pose is the one the window's adjustment gives.
     ++keyframe_id_;
-    addLandmarks(left, right, T_M_C);
-    T_M_C_keyframe_ = T_M_C;
+    int added = 0;
+    T_M_C_keyframe_ = addKeyframe(left, right, T_M_C, &added);
+    T_M_C_last_ = T_M_C_keyframe_;
     keyframe_landmarks_ = static_cast<int>(landmarks_.size());
     result.new_keyframe = true;
   }
   result.state = State::kOk;
-  result.T_M_B = T_M_B;
+  result.T_M_B = T_M_C_last_ * T_C_B;
   result.keyframe_id = keyframe_id_;
   return result;
 }

@@ -87,6 +87,9 @@ StereoOdometryParams readStereoOdometryParams(const ParamReader& params)
   params.read("klt_pyramid_levels", &p.vo.klt_pyramid_levels);
   params.read("klt_iterations", &p.vo.klt_iterations);
   params.read("max_forward_backward_error_px", &p.vo.max_forward_backward_error_px);
+  params.read("track_from_reference", &p.vo.track_from_reference);
+  params.read("rereference_at_keyframes", &p.vo.rereference_at_keyframes);
+  params.read("reference_klt_levels", &p.vo.reference_klt_levels);
   params.read("stereo_patch_px", &p.vo.stereo_patch_px);
   params.read("min_stereo_score", &p.vo.min_stereo_score);
   params.read("stereo_uniqueness_ratio", &p.vo.stereo_uniqueness_ratio);
@@ -105,6 +108,9 @@ StereoOdometryParams readStereoOdometryParams(const ParamReader& params)
   params.read("min_keyframe_inliers", &p.vo.min_keyframe_inliers);
   params.read("keyframe_max_translation_m", &p.vo.keyframe_max_translation_m);
   params.read("keyframe_max_rotation_rad", &p.vo.keyframe_max_rotation_rad);
+  params.read("window_keyframes", &p.vo.window_keyframes);
+  params.read("window_iterations", &p.vo.window_iterations);
+  params.read("window_max_error_px", &p.vo.window_max_error_px);
   params.read("min_features", &p.vo.min_features);
   params.read("min_mean_gray", &p.vo.min_mean_gray);
   params.read("max_mean_gray", &p.vo.max_mean_gray);

@@ -20,8 +20,10 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <deque>
 #include <limits>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace surface_teleop
@@ -55,6 +57,17 @@ struct StereoOdometryConfig
   int klt_iterations = 20;
   // Forward-backward check: a track is kept when tracking it back lands within this.
   double max_forward_backward_error_px = 0.7;
+  // Frame-to-frame tracks wander: each KLT step's error adds up over a track's life, and the
+  // pose inherits it. With track_from_reference, a landmark is tracked from its pixel in its
+  // reference keyframe's left image to this one, starting where the motion model projects it
+  // (klt_pyramid_levels), and checked by tracking back to the reference (reference_klt_levels:
+  // the backward pass starts on the answer); false: eVO's frame-to-frame tracks with their
+  // forward-backward check. rereference_at_keyframes: each keyframe becomes the reference of
+  // the landmarks it still tracks (the view never drifts far from the reference; the track's
+  // error then adds up once per keyframe instead of once per frame).
+  bool track_from_reference = true;
+  bool rereference_at_keyframes = true;
+  int reference_klt_levels = 1;
 
   // --- stereo matching at keyframes: ZNCC row search, then LK sub-pixel refinement ---
   int stereo_patch_px = 9;        // side of the ZNCC patch (odd)
@@ -86,6 +99,16 @@ struct StereoOdometryConfig
   int min_keyframe_inliers = 120;
   double keyframe_max_translation_m = 1.0;
   double keyframe_max_rotation_rad = 0.35;
+
+  // --- windowed bundle adjustment at keyframes (window_adjustment.h) ---
+  // The last window_keyframes keyframes' poses (the oldest held) and the landmarks they saw
+  // are adjusted together on every keyframe's left pixels and right matches; 1: off (eVO's
+  // chain, each keyframe's landmarks from that keyframe's pose alone).
+  int window_keyframes = 6;
+  int window_iterations = 5;
+  // An observation that the adjusted window leaves further than this from its landmark is
+  // dropped, and a tracked landmark whose newest observation it was stops being tracked.
+  double window_max_error_px = 2.0;
 
   // --- plausibility of the input and of the result ---
   int min_features = 40;         // corners (or tracks) needed to estimate a pose
@@ -172,6 +195,27 @@ private:
     Eigen::Vector3d p_M;  // position in map
     cv::Point2f pixel;    // in the last processed left image
     bool inlier;
+    std::uint64_t id;  // key of its entry in window_points_
+    // The keyframe whose left image it is tracked from, and its pixel there.
+    std::uint32_t reference_keyframe;
+    cv::Point2f reference_pixel;
+  };
+  // A landmark's observations at the keyframes of the window.
+  struct KeyframeObservation
+  {
+    std::uint32_t keyframe_id;
+    Eigen::Vector2d pixel;
+    double right_u;  // < 0: not matched in the right image
+  };
+  struct WindowPoint
+  {
+    Eigen::Vector3d p_M;
+    std::vector<KeyframeObservation> observations;
+  };
+  struct WindowKeyframeState
+  {
+    std::uint32_t id;
+    Eigen::Isometry3d T_M_C;
   };
 
   Result processFrame(double stamp_s, const cv::Mat& left, const cv::Mat& right);
@@ -181,6 +225,8 @@ private:
   void buildPyramid(const cv::Mat& image, std::vector<cv::Mat>* pyramid) const;
   // KLT of the landmarks from the last left image into `pyramid`; lost tracks leave the map.
   void track(const Eigen::Isometry3d& T_M_C_predicted, const std::vector<cv::Mat>& pyramid);
+  void trackFromReferences(const std::vector<cv::Point2f>& predicted,
+                           const std::vector<cv::Mat>& pyramid);
   // Pose of the left camera from the tracked landmarks: false with reason when not enough.
   bool estimatePose(const Eigen::Isometry3d& T_M_C_predicted, Eigen::Isometry3d* T_M_C,
                     Matrix6d* covariance_fit, int* inliers, std::string* reason);
@@ -188,6 +234,22 @@ private:
   // adds their triangulated points to the local map, seen from T_M_C; last_pyramid_ must be
   // the left image's. Returns how many were added.
   int addLandmarks(const cv::Mat& left, const cv::Mat& right, const Eigen::Isometry3d& T_M_C);
+  // A new keyframe `keyframe_id_` at T_M_C: the tracked landmarks' right matches, the new
+  // landmarks, the window slid and adjusted. Returns the keyframe's pose after the adjustment
+  // and how many landmarks were added.
+  Eigen::Isometry3d addKeyframe(const cv::Mat& left, const cv::Mat& right,
+                                const Eigen::Isometry3d& T_M_C, int* added);
+  // Right-image columns of the tracked landmarks (LK from the disparity T_M_C predicts), -1
+  // where no match passes the stereo checks.
+  std::vector<double> matchTrackedInRight(const cv::Mat& left, const cv::Mat& right,
+                                          const Eigen::Isometry3d& T_M_C) const;
+  void observe(const Landmark& landmark, double right_u);
+  void adjustWindowedKeyframes();
+  bool windowEnabled() const
+  {
+    return config_.window_keyframes >= 2;
+  }
+  void clearWindow();
   // ZNCC search of a left corner along its row of the right image: integer-plus-parabola
   // disparity, false when no unambiguous match.
   bool rowSearch(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& corner,
@@ -216,6 +278,11 @@ private:
   double reference_gray_ = 0.0;  // brightness the next left image is scaled to
   double right_gain_ = 1.0;      // scales the right image to the left one's brightness
   std::vector<Landmark> landmarks_;
+  std::uint64_t next_landmark_id_ = 0;
+  std::unordered_map<std::uint64_t, WindowPoint> window_points_;
+  std::deque<WindowKeyframeState> window_;
+  bool adjustment_pending_ = false;  // adjustWindowedKeyframes() due before the next frame
+  std::unordered_map<std::uint32_t, std::vector<cv::Mat>> reference_pyramids_;
 
   std::uint32_t keyframe_id_ = 0;
   Eigen::Isometry3d T_M_C_keyframe_ = Eigen::Isometry3d::Identity();
