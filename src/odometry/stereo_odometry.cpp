@@ -995,7 +995,7 @@ StereoOdometry::Result StereoOdometry::processFrame(double stamp_s, const cv::Ma
     keyframe_covariance_.topLeftCorner<3, 3>() += sigma_t * sigma_t * Eigen::Matrix3d::Identity();
     keyframe_covariance_.bottomRightCorner<3, 3>() +=
         sigma_r * sigma_r * Eigen::Matrix3d::Identity();
-    // With the window on, this keyframe's pose is the one the window's adjustment gives.
+    // With the window on, this keyframe's pose and landmarks are adjusted at the next frame.
     ++keyframe_id_;
     int added = 0;
     T_M_C_keyframe_ = addKeyframe(left, right, T_M_C, &added);

@@ -10,6 +10,11 @@
 // that a point seen for many keyframes keeps anchoring the pose: drift only accrues through
 // the landmarks created at each keyframe, from the pose of that keyframe.
 //
+// Two steps beyond eVO, both measured by `scripts/run bench vo` beside eVO's plain chain:
+// landmarks are tracked from their reference keyframe's image rather than frame to frame (a
+// frame-to-frame track's errors add up, and the pose inherits them), and after each keyframe
+// the last keyframes and their landmarks are bundle-adjusted together (window_adjustment.h).
+//
 // One StereoOdometry is used by one thread at a time (it owns its image pyramids and map).
 #pragma once
 
