@@ -196,16 +196,16 @@ void StereoOdometry::reset(const Eigen::Isometry3d& T_M_B, const Matrix6d& covar
   anchor_covariance_ = covariance;
   initialize_next_ = true;
   anchored_ = true;
-  landmarks_.clear();
-  clearWindow();
+  clearLocalMap();
   last_tracks_.clear();
   has_last_stamp_ = false;
   T_Cprev_C_last_ = Eigen::Isometry3d::Identity();
   last_dt_s_ = 0.0;
 }
 
-void StereoOdometry::clearWindow()
+void StereoOdometry::clearLocalMap()
 {
+  landmarks_.clear();
   adjustment_pending_ = false;
   window_points_.clear();
   window_.clear();
@@ -219,8 +219,7 @@ StereoOdometry::Result StereoOdometry::fail(Result result, const std::string& re
   result.T_M_B = Eigen::Isometry3d::Identity();
   anchored_ = false;
   initialize_next_ = false;
-  landmarks_.clear();
-  clearWindow();
+  clearLocalMap();
   has_last_stamp_ = false;
   return result;
 }
@@ -317,41 +316,28 @@ int StereoOdometry::addLandmarks(const cv::Mat& left, const cv::Mat& right,
   const std::vector<cv::Point2f> corners = detectCorners(left, estimateNoise(left));
   if (corners.empty())
     return 0;
-  const cv::Mat& right_scaled = right;
 
   // Stereo matching (eVO's mapping step): a ZNCC search along the rectified row over the
   // whole disparity range, accepted only when unambiguous (the cladding's ribs and the
   // brick courses repeat along the row), then a sub-pixel LK refinement of that match.
-  std::vector<cv::Point2f> left_points, in_right;
+  std::vector<cv::Point2f> left_points;
   std::vector<float> searched;
   for (const cv::Point2f& corner : corners)
   {
     float disparity;
-    if (!rowSearch(left, right_scaled, corner, &disparity))
+    if (!rowSearch(left, right, corner, &disparity))
       continue;
     left_points.push_back(corner);
-    in_right.emplace_back(corner.x - disparity, corner.y);
     searched.push_back(disparity);
   }
-  if (left_points.empty())
-    return 0;
-  const cv::Size window(config_.klt_window_px, config_.klt_window_px);
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
-                                  config_.klt_iterations, 0.01);
-  std::vector<std::uint8_t> status;
-  std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(left, right_scaled, left_points, in_right, status, error, window, 0,
-                           criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  const std::vector<double> right_u = refineInRight(left, right, left_points, searched);
 
   int added = 0;
   for (size_t i = 0; i < left_points.size(); ++i)
   {
-    const double disparity = left_points[i].x - in_right[i].x;
-    if (!status[i] ||
-        std::abs(in_right[i].y - left_points[i].y) > config_.max_stereo_row_error_px ||
-        std::abs(disparity - searched[i]) > 1.0 || disparity < config_.min_disparity_px ||
-        disparity > config_.max_disparity_px)
+    if (right_u[i] < 0.0)
       continue;
+    const double disparity = left_points[i].x - right_u[i];
     // Triangulation in the rectified pair: Z = fx b / d.
     const double z = camera_.fx_px * camera_.baseline_m / disparity;
     const Eigen::Vector3d p_C((left_points[i].x - camera_.cx_px) * z / camera_.fx_px,
@@ -362,7 +348,7 @@ int StereoOdometry::addLandmarks(const cv::Mat& left, const cv::Mat& right,
     landmarks_.push_back(
         Landmark{p_M, left_points[i], true, next_landmark_id_++, keyframe_id_, left_points[i]});
     if (windowEnabled())
-      observe(landmarks_.back(), in_right[i].x);
+      observe(landmarks_.back(), right_u[i]);
     ++added;
   }
   return added;
@@ -374,7 +360,7 @@ std::vector<double> StereoOdometry::matchTrackedInRight(const cv::Mat& left, con
   // The disparity the landmark's position predicts seeds a one-level LK from the left pixel;
   // the match must keep to the row and to that disparity within a pixel, as a new landmark's.
   std::vector<double> right_u(landmarks_.size(), -1.0);
-  std::vector<cv::Point2f> left_points, in_right;
+  std::vector<cv::Point2f> left_points;
   std::vector<size_t> index;
   std::vector<float> predicted;
   const Eigen::Isometry3d T_C_M = T_M_C.inverse();
@@ -389,28 +375,12 @@ std::vector<double> StereoOdometry::matchTrackedInRight(const cv::Mat& left, con
         pixel.x - disparity < config_.border_px * 0.5)
       continue;
     left_points.push_back(pixel);
-    in_right.emplace_back(pixel.x - static_cast<float>(disparity), pixel.y);
     predicted.push_back(static_cast<float>(disparity));
     index.push_back(i);
   }
-  if (left_points.empty())
-    return right_u;
-  const cv::Size window(config_.klt_window_px, config_.klt_window_px);
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
-                                  config_.klt_iterations, 0.01);
-  std::vector<std::uint8_t> status;
-  std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(left, right, left_points, in_right, status, error, window, 0, criteria,
-                           cv::OPTFLOW_USE_INITIAL_FLOW);
-  for (size_t k = 0; k < left_points.size(); ++k)
-  {
-    const double disparity = left_points[k].x - in_right[k].x;
-    if (status[k] &&
-        std::abs(in_right[k].y - left_points[k].y) <= config_.max_stereo_row_error_px &&
-        std::abs(disparity - predicted[k]) <= 1.0 && disparity >= config_.min_disparity_px &&
-        disparity <= config_.max_disparity_px)
-      right_u[index[k]] = in_right[k].x;
-  }
+  const std::vector<double> matched = refineInRight(left, right, left_points, predicted);
+  for (size_t k = 0; k < matched.size(); ++k)
+    right_u[index[k]] = matched[k];
   return right_u;
 }
 
@@ -640,30 +610,81 @@ void StereoOdometry::track(const Eigen::Isometry3d& T_M_C_predicted,
     trackFromReferences(next, pyramid);
     return;
   }
-  const cv::Size window(config_.klt_window_px, config_.klt_window_px);
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
-                                  config_.klt_iterations, 0.01);
-  std::vector<std::uint8_t> status, back_status;
-  std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(last_pyramid_, pyramid, previous, next, status, error, window,
-                           config_.klt_pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
-  std::vector<cv::Point2f> back = previous;
-  cv::calcOpticalFlowPyrLK(pyramid, last_pyramid_, next, back, back_status, error, window,
-                           config_.klt_pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
-  const float b = static_cast<float>(config_.border_px) * 0.5f;
+  const std::vector<bool> ok =
+      trackChecked(last_pyramid_, pyramid, previous, &next, config_.klt_pyramid_levels);
   size_t kept = 0;
   for (size_t i = 0; i < landmarks_.size(); ++i)
   {
-    const cv::Point2f& p = next[i];
-    if (!status[i] || !back_status[i] || p.x < b || p.y < b || p.x >= camera_.width_px - b ||
-        p.y >= camera_.height_px - b ||
-        cv::norm(back[i] - previous[i]) > config_.max_forward_backward_error_px)
+    if (!ok[i])
       continue;
     landmarks_[kept] = landmarks_[i];
-    landmarks_[kept].pixel = p;
+    landmarks_[kept].pixel = next[i];
     ++kept;
   }
   landmarks_.resize(kept);
+}
+
+std::vector<bool> StereoOdometry::trackChecked(const std::vector<cv::Mat>& from_pyramid,
+                                               const std::vector<cv::Mat>& to_pyramid,
+                                               const std::vector<cv::Point2f>& from,
+                                               std::vector<cv::Point2f>* to, int back_levels) const
+{
+  std::vector<std::uint8_t> status, back_status;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(from_pyramid, to_pyramid, from, *to, status, error, kltWindow(),
+                           config_.klt_pyramid_levels, kltCriteria(), cv::OPTFLOW_USE_INITIAL_FLOW);
+  std::vector<cv::Point2f> back = from;
+  cv::calcOpticalFlowPyrLK(to_pyramid, from_pyramid, *to, back, back_status, error, kltWindow(),
+                           back_levels, kltCriteria(), cv::OPTFLOW_USE_INITIAL_FLOW);
+  const float b = static_cast<float>(config_.border_px) * 0.5f;
+  std::vector<bool> ok(from.size());
+  for (size_t i = 0; i < from.size(); ++i)
+  {
+    const cv::Point2f& p = (*to)[i];
+    ok[i] = status[i] && back_status[i] && p.x >= b && p.y >= b && p.x < camera_.width_px - b &&
+            p.y < camera_.height_px - b &&
+            cv::norm(back[i] - from[i]) <= config_.max_forward_backward_error_px;
+  }
+  return ok;
+}
+
+cv::Size StereoOdometry::kltWindow() const
+{
+  return cv::Size(config_.klt_window_px, config_.klt_window_px);
+}
+
+cv::TermCriteria StereoOdometry::kltCriteria() const
+{
+  return cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, config_.klt_iterations,
+                          0.01);
+}
+
+std::vector<double> StereoOdometry::refineInRight(const cv::Mat& left, const cv::Mat& right,
+                                                  const std::vector<cv::Point2f>& left_points,
+                                                  const std::vector<float>& disparities) const
+{
+  // Sub-pixel LK of each match from its expected disparity; refused (-1) when it leaves the
+  // row, moves more than a pixel from that disparity or leaves the disparity range.
+  std::vector<cv::Point2f> in_right;
+  for (size_t i = 0; i < left_points.size(); ++i)
+    in_right.emplace_back(left_points[i].x - disparities[i], left_points[i].y);
+  std::vector<double> right_u(left_points.size(), -1.0);
+  if (left_points.empty())
+    return right_u;
+  std::vector<std::uint8_t> status;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(left, right, left_points, in_right, status, error, kltWindow(), 0,
+                           kltCriteria(), cv::OPTFLOW_USE_INITIAL_FLOW);
+  for (size_t i = 0; i < left_points.size(); ++i)
+  {
+    const double disparity = left_points[i].x - in_right[i].x;
+    if (status[i] &&
+        std::abs(in_right[i].y - left_points[i].y) <= config_.max_stereo_row_error_px &&
+        std::abs(disparity - disparities[i]) <= 1.0 && disparity >= config_.min_disparity_px &&
+        disparity <= config_.max_disparity_px)
+      right_u[i] = in_right[i].x;
+  }
+  return right_u;
 }
 
 void StereoOdometry::trackFromReferences(const std::vector<cv::Point2f>& predicted,
@@ -675,39 +696,26 @@ void StereoOdometry::trackFromReferences(const std::vector<cv::Point2f>& predict
   std::unordered_map<std::uint32_t, std::vector<size_t>> by_reference;
   for (size_t i = 0; i < landmarks_.size(); ++i)
     by_reference[landmarks_[i].reference_keyframe].push_back(i);
-  const cv::Size window(config_.klt_window_px, config_.klt_window_px);
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
-                                  config_.klt_iterations, 0.01);
-  const float b = static_cast<float>(config_.border_px) * 0.5f;
   std::vector<bool> keep(landmarks_.size(), false);
   for (const auto& [keyframe, members] : by_reference)
   {
     const auto reference = reference_pyramids_.find(keyframe);
     if (reference == reference_pyramids_.end())
       continue;
-    std::vector<cv::Point2f> from, to, back;
+    std::vector<cv::Point2f> from, to;
     for (size_t i : members)
     {
       from.push_back(landmarks_[i].reference_pixel);
       to.push_back(predicted[i]);
     }
-    back = from;
-    std::vector<std::uint8_t> status, back_status;
-    std::vector<float> error;
-    cv::calcOpticalFlowPyrLK(reference->second, pyramid, from, to, status, error, window,
-                             config_.klt_pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
-    cv::calcOpticalFlowPyrLK(pyramid, reference->second, to, back, back_status, error, window,
-                             config_.reference_klt_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+    const std::vector<bool> ok =
+        trackChecked(reference->second, pyramid, from, &to, config_.reference_klt_levels);
     for (size_t k = 0; k < members.size(); ++k)
-    {
-      const cv::Point2f& p = to[k];
-      if (!status[k] || !back_status[k] || p.x < b || p.y < b || p.x >= camera_.width_px - b ||
-          p.y >= camera_.height_px - b ||
-          cv::norm(back[k] - from[k]) > config_.max_forward_backward_error_px)
-        continue;
-      keep[members[k]] = true;
-      landmarks_[members[k]].pixel = p;
-    }
+      if (ok[k])
+      {
+        keep[members[k]] = true;
+        landmarks_[members[k]].pixel = to[k];
+      }
   }
   size_t kept = 0;
   for (size_t i = 0; i < landmarks_.size(); ++i)

@@ -115,8 +115,12 @@ TEST(WindowAdjustmentTest, AGrossOutlierDoesNotDragTheWindow)
   ASSERT_TRUE(adjustWindow(w.camera, w.observations, &keyframes, &points).valid);
   EXPECT_LT(translationError(keyframes[4].T_M_C, w.truth[4].T_M_C), 0.005);
   for (const WindowObservation& o : w.observations)
+  {
     if (o.keyframe == 4 && o.landmark < 15)
+    {
       EXPECT_GT(observationError(w.camera, o, keyframes[4].T_M_C, points[o.landmark]), 10.0);
+    }
+  }
 }
 
 TEST(WindowAdjustmentTest, AnExactWindowIsLeftWhereItIs)

@@ -254,7 +254,22 @@ private:
   {
     return config_.window_keyframes >= 2;
   }
-  void clearWindow();
+  // Landmarks, window, reference images: what reset() and a LOST frame drop.
+  void clearLocalMap();
+  // KLT from `from` (in from_pyramid) to `to` (seeded there) over klt_pyramid_levels, then
+  // back over back_levels: true where the track stays off the border and lands back within
+  // max_forward_backward_error_px.
+  std::vector<bool> trackChecked(const std::vector<cv::Mat>& from_pyramid,
+                                 const std::vector<cv::Mat>& to_pyramid,
+                                 const std::vector<cv::Point2f>& from, std::vector<cv::Point2f>* to,
+                                 int back_levels) const;
+  // Right-image columns of left_points matched at `disparities` (sub-pixel LK and the stereo
+  // checks of a new landmark), -1 where refused.
+  std::vector<double> refineInRight(const cv::Mat& left, const cv::Mat& right,
+                                    const std::vector<cv::Point2f>& left_points,
+                                    const std::vector<float>& disparities) const;
+  cv::Size kltWindow() const;
+  cv::TermCriteria kltCriteria() const;
   // ZNCC search of a left corner along its row of the right image: integer-plus-parabola
   // disparity, false when no unambiguous match.
   bool rowSearch(const cv::Mat& left, const cv::Mat& right, const cv::Point2f& corner,
