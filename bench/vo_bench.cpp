@@ -344,6 +344,8 @@ bool setField(odometry::StereoOdometry::Config* c, const std::string& key, doubl
     c->keyframe_inlier_ratio = value;
   else if (key == "min_keyframe_inliers")
     c->min_keyframe_inliers = static_cast<int>(value);
+  else if (key == "keyframe_refill_ratio")
+    c->keyframe_refill_ratio = value;
   else if (key == "klt_window_px")
     c->klt_window_px = static_cast<int>(value);
   else if (key == "max_features_per_cell")
@@ -453,6 +455,7 @@ int main(int argc, char** argv)
       chain.window_keyframes = 1;
       chain.track_from_reference = false;
       chain.rereference_at_keyframes = false;
+      chain.keyframe_refill_ratio = 1.0;
       runs.emplace_back(seq.name + "/chain", camera, rig.leftInBase(), chain);
     }
     for (const Variant& v : variants)

@@ -62,6 +62,9 @@ max_inlier_error_px: 2.0  # after refinement; larger landmarks are dropped
 # keyframe started with, or below min_keyframe_inliers, or the camera moved this much.
 keyframe_inlier_ratio: 0.6
 min_keyframe_inliers: 120
+# ... and, for that rule, below this share of the last keyframe's landmarks too: a view with
+# fewer corners does not take a keyframe on every frame (1: the plain count rule).
+keyframe_refill_ratio: 0.85
 keyframe_max_translation_m: 1.0
 keyframe_max_rotation_rad: 0.35
 

@@ -155,6 +155,8 @@ std::string validate(const StereoOdometryConfig& c)
         "keyframe_inlier_ratio", "in (0, 1)", c.keyframe_inlier_ratio);
   check(why, c.min_keyframe_inliers >= c.min_inliers, "min_keyframe_inliers", ">= min_inliers",
         c.min_keyframe_inliers);
+  check(why, c.keyframe_refill_ratio > 0.0 && c.keyframe_refill_ratio <= 1.0,
+        "keyframe_refill_ratio", "in (0, 1]", c.keyframe_refill_ratio);
   check(why, c.keyframe_max_translation_m > 0.0, "keyframe_max_translation_m", "> 0",
         c.keyframe_max_translation_m);
   check(why, c.keyframe_max_rotation_rad > 0.0, "keyframe_max_rotation_rad", "> 0",
@@ -559,24 +561,45 @@ bool StereoOdometry::rowSearch(const cv::Mat& left, const cv::Mat& right, const 
     const float r_var = r_sq - r_sum * r_sum / n;
     scores_[d] = r_var > 1e-3f * n ? cross / std::sqrt(var * r_var) : -1.0f;
   }
-  int best = d_min;
-  for (int d = d_min; d <= d_max; ++d)
-    if (scores_[d] > scores_[best])
+  // Each local maximum is compared at its sub-pixel peak (the parabola through it and its
+  // neighbours): sampled at integer disparities only, the true match of a fine periodic texture
+  // (the mezzanine's hazard stripes, 9 px a period) can score below a wrong period that happens
+  // to fall on an integer, and pass the uniqueness test with it.
+  const auto peak = [this](int d, float* offset)
+  {
+    const float a = scores_[d - 1], b = scores_[d], c = scores_[d + 1];
+    const float denominator = a - 2.0f * b + c;
+    *offset = denominator < 0.0f ? std::clamp(0.5f * (a - c) / denominator, -0.5f, 0.5f) : 0.0f;
+    return b - 0.25f * (a - c) * *offset;
+  };
+  int best = -1;
+  float best_peak = -1.0f, best_offset = 0.0f;
+  for (int d = d_min + 1; d < d_max; ++d)
+  {
+    float offset;
+    if (scores_[d] >= scores_[d - 1] && scores_[d] >= scores_[d + 1] &&
+        peak(d, &offset) > best_peak)
+    {
       best = d;
-  if (best == d_min || best == d_max || scores_[best] < config_.min_stereo_score)
+      best_peak = peak(d, &best_offset);
+    }
+  }
+  // A search-range end scoring as high: the match may lie outside the range.
+  if (best < 0 || best_peak < config_.min_stereo_score || scores_[d_min] >= best_peak ||
+      scores_[d_max] >= best_peak)
     return false;
   // Uniqueness: the best other local maximum (two or more pixels away) must be clearly worse,
-  // measured as the patch distance 1 - ZNCC.
+  // measured as the patch distance 1 - ZNCC at the peaks.
   float second = -1.0f;
   for (int d = d_min + 1; d < d_max; ++d)
+  {
+    float offset;
     if (std::abs(d - best) >= 2 && scores_[d] >= scores_[d - 1] && scores_[d] >= scores_[d + 1])
-      second = std::max(second, scores_[d]);
-  if (1.0f - scores_[best] > config_.stereo_uniqueness_ratio * (1.0f - second))
+      second = std::max(second, peak(d, &offset));
+  }
+  if (1.0f - best_peak > config_.stereo_uniqueness_ratio * (1.0f - second))
     return false;
-  const float a = scores_[best - 1], b = scores_[best], c = scores_[best + 1];
-  const float denominator = a - 2.0f * b + c;
-  const float offset = denominator < 0.0f ? 0.5f * (a - c) / denominator : 0.0f;
-  *disparity = static_cast<float>(best) + std::clamp(offset, -0.5f, 0.5f) + (corner.x - u);
+  *disparity = static_cast<float>(best) + best_offset + (corner.x - u);
   return true;
 }
 
@@ -822,8 +845,15 @@ bool StereoOdometry::estimatePose(const Eigen::Isometry3d& T_M_C_predicted,
 bool StereoOdometry::needsKeyframe(const Eigen::Isometry3d& T_M_C, int inliers) const
 {
   const Eigen::Isometry3d T_K_C = T_M_C_keyframe_.inverse() * T_M_C;
-  return inliers < config_.keyframe_inlier_ratio * keyframe_landmarks_ ||
-         inliers < config_.min_keyframe_inliers ||
+  // The count rule: below min_keyframe_inliers, once fewer than keyframe_refill_ratio of the
+  // last keyframe's landmarks remain; within half of min_features of LOST, always (a keyframe on
+  // every frame is then the lesser harm: over the wagon's bland paint it keeps the track).
+  constexpr double kAlwaysRefillBelowMinFeatures = 1.5;
+  const double refill_below =
+      std::max(kAlwaysRefillBelowMinFeatures * config_.min_features,
+               std::min<double>(config_.min_keyframe_inliers,
+                                config_.keyframe_refill_ratio * keyframe_landmarks_));
+  return inliers < config_.keyframe_inlier_ratio * keyframe_landmarks_ || inliers < refill_below ||
          T_K_C.translation().norm() > config_.keyframe_max_translation_m ||
          rotationAngle(T_K_C.rotation()) > config_.keyframe_max_rotation_rad;
 }

@@ -106,6 +106,7 @@ StereoOdometryParams readStereoOdometryParams(const ParamReader& params)
   params.read("max_inlier_error_px", &p.vo.max_inlier_error_px);
   params.read("keyframe_inlier_ratio", &p.vo.keyframe_inlier_ratio);
   params.read("min_keyframe_inliers", &p.vo.min_keyframe_inliers);
+  params.read("keyframe_refill_ratio", &p.vo.keyframe_refill_ratio);
   params.read("keyframe_max_translation_m", &p.vo.keyframe_max_translation_m);
   params.read("keyframe_max_rotation_rad", &p.vo.keyframe_max_rotation_rad);
   params.read("window_keyframes", &p.vo.window_keyframes);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -149,6 +150,33 @@ TEST(StereoOdometryTest, FollowsAnArcAroundThePillarWithinCentimetres)
     EXPECT_GE(r.inliers, 60);
     EXPECT_TRUE(isPositiveDefinite(r.covariance + Matrix6d::Identity() * 1e-12));
   }
+}
+
+TEST(StereoOdometryTest, SeesTheWholeTakeOffClimbWhenOnlyFarStructureHasCorners)
+{
+  // Given the plane mission's take-off: from the floor, facing the mezzanine 6 m away, a climb
+  // of 1.2 m in 2 s (up to 0.95 m/s). The floor under the camera is bland: nearly every corner
+  // is 6-25 m away, where a climb and a pitch look alike, and fewer corners than
+  // min_keyframe_inliers are in view.
+  const auto climb = [](double t)
+  {
+    const double s = std::clamp(t / 2.0, 0.0, 1.0);
+    return pose(
+        Eigen::Vector3d(-6.0, -2.0, 0.148 + 1.2 * (s - std::sin(2.0 * M_PI * s) / (2.0 * M_PI))),
+        M_PI / 2);
+  };
+  const Flight flight = fly("plane", climb, 3.0);
+
+  // Then the height is right to centimetres all along. Two faults each failed this: false
+  // stereo matches on the hazard stripes (landmarks 0.9 m away for 6 m, whose tracks said "no
+  // climb"), and a keyframe on every frame of a view that cannot give more corners (each froze
+  // its frame's error: 4-5 cm of the climb missed for good)
+  EXPECT_EQ(flight.lost, 0);
+  const TrajectoryErrors errors = compare(flight.ground_truth, flight.estimate);
+  EXPECT_GT(errors.distance_m, 1.1);
+  EXPECT_LT(errors.max_error_m, 0.05);
+  EXPECT_LT(errors.end_error_m, 0.03);
+  EXPECT_LT(errors.max_rotation_error_deg, 0.3);
 }
 
 TEST(StereoOdometryTest, KeepsPositionAndHeadingWhenSpinningInPlace)

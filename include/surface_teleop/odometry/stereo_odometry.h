@@ -102,6 +102,13 @@ struct StereoOdometryConfig
   // keyframe started with, or below min_keyframe_inliers, or the camera moved this much.
   double keyframe_inlier_ratio = 0.6;
   int min_keyframe_inliers = 120;
+  // The min_keyframe_inliers rule waits until the inliers are also below this share of the
+  // landmarks the last keyframe started with (not below 1.5 min_features: near LOST it
+  // refills on every frame). A view with fewer corners than min_keyframe_inliers (take-off,
+  // facing structure 6-25 m away over a bland floor) would otherwise take a keyframe on every
+  // frame, and each keyframe freezes its frame's pose error into the landmarks it adds: the
+  // climb missed by 5-10 cm. 1: eVO's plain count rule.
+  double keyframe_refill_ratio = 0.85;
   double keyframe_max_translation_m = 1.0;
   double keyframe_max_rotation_rad = 0.35;
 
