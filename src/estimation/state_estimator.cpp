@@ -599,6 +599,11 @@ Health StateEstimator::health(double now_s) const
   const double flicker_s = voFlickerDuration(now_s);
   if (flicker_s > config_.lost_timeout_s)
     return Health::kLost;
+  // Before the first VO pose the estimate is the IMU's and the heights' alone: not OK, so
+  // that the controller refuses the take-off until the VO is up (a mission took off 0.05 s
+  // after the estimator started, the camera's first pair came 1.2 s later, 1 m up).
+  if (last_vo_accepted_t_s_ <= kNever)
+    return Health::kDegraded;
   // A LOST frame or two (a blur, a bland view) are bridged by the IMU: only a VO silent for
   // vo_timeout_s, or one that keeps losing its track, degrades the health.
   if (age_s > config_.vo_timeout_s || flicker_s >= 0.0)
@@ -651,7 +656,7 @@ std::string StateEstimator::healthReason(double now_s) const
                   flicker_s > config_.lost_timeout_s ? " (lost_timeout_s)" : "");
     return reason;
   }
-  if (age_s > config_.vo_timeout_s)
+  if (age_s > config_.vo_timeout_s || last_vo_accepted_t_s_ <= kNever)
   {
     std::snprintf(reason, sizeof(reason), "%s %.2f s (vo_timeout_s %.2f)%s", what, age_s,
                   config_.vo_timeout_s, vo_reported_lost_ ? ", the VO reports LOST" : "");

@@ -457,6 +457,26 @@ TEST(StateEstimator, GivenALongVoDropoutThenLostAfterTheTimeoutAndOkWhenTheVoIsB
   EXPECT_LT(trace.maxPositionError(34.5, 70.0), 0.03);
 }
 
+TEST(StateEstimator, GivenNoVoPoseYetThenDegradedFromTheFirstImuSampleAndOkOnceItCame)
+{
+  // Given a VO whose first image comes 2 s after the IMU's first sample (a camera that starts
+  // late)
+  se::StateEstimator estimator(se::StateEstimator::Config{});
+  std::string first_reason;
+  const Trace trace = fly(withoutVo(nominalEvents(), 0.0, 2.0), &estimator,
+                          [&](double t_s)
+                          {
+                            if (first_reason.empty())
+                              first_reason = estimator.healthReason(t_s);
+                          });
+  ASSERT_FALSE(trace.t_s.empty());
+  // Then the health is not OK before it, not even in the first vo_timeout_s (the controller
+  // would let the MAV take off on the IMU alone), and OK once its poses are fused
+  EXPECT_TRUE(trace.healthIs(se::Health::kDegraded, trace.t_s.front(), 1.95));
+  EXPECT_TRUE(trace.healthIs(se::Health::kOk, 2.2, 70.0));
+  EXPECT_NE(first_reason.find("no VO pose yet"), std::string::npos) << first_reason;
+}
+
 TEST(StateEstimator, GivenOneLostVoFrameThenStillOkButAVoSilentForTheTimeoutDegrades)
 {
   // Given a LOST report at t = 30 s, the poses going on (one bad frame)
