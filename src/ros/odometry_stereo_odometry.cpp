@@ -239,7 +239,7 @@ void StereoOdometryNode::run()
 }
 
 std::string StereoOdometryNode::prepare(const sensor_msgs::CameraInfo& left,
-                                        const sensor_msgs::CameraInfo& right, double stamp_s)
+                                        const sensor_msgs::CameraInfo& right)
 {
   if (vo_ && sameModel(left, vo_left_info_) && sameModel(right, vo_right_info_))
     return std::string();
@@ -265,22 +265,15 @@ std::string StereoOdometryNode::prepare(const sensor_msgs::CameraInfo& left,
   vo_ = std::make_unique<odometry::StereoOdometry>(camera, T_B_C, params_.vo);
   vo_left_info_ = left;
   vo_right_info_ = right;
-  // The first pair may come after the take-off began (the camera's first frames, the node
-  // started late): the estimator's pose at its stamp then, the landed pose only without one
-  // (a VO anchored 2 cm low at the plane's take-off kept those 2 cm for the whole flight).
-  Eigen::Isometry3d T_M_B_anchor = params_.initialPose();
-  const bool on_estimate = first && estimateAt(stamp_s, &T_M_B_anchor);
   if (first)
-    vo_->reset(T_M_B_anchor);
+    vo_->reset(params_.initialPose());
   ROS_INFO(
       "stereo_odometry: camera %dx%d, fx %.1f px, baseline %.3f m, %s in %s at (%.3f, %.3f, "
       "%.3f) m%s",
       camera.width_px, camera.height_px, camera.fx_px, camera.baseline_m,
       left.header.frame_id.c_str(), params_.base_frame.c_str(), T_B_C.translation().x(),
       T_B_C.translation().y(), T_B_C.translation().z(),
-      !first        ? "; camera changed, re-anchoring"
-      : on_estimate ? "; anchored on /state/odometry at the first pair"
-                    : "; anchored on the initial pose");
+      first ? "; anchored on the initial pose" : "; camera changed, re-anchoring");
   return std::string();
 }
 
@@ -303,7 +296,7 @@ void StereoOdometryNode::process(const Pair& pair)
   if (why.empty())
     why = checkImage(*pair.right, *right_info, "right");
   if (why.empty())
-    why = prepare(*left_info, *right_info, stamp.toSec());
+    why = prepare(*left_info, *right_info);
   if (!why.empty())
   {
     result = lost(why);

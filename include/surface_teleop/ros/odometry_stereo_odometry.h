@@ -90,11 +90,8 @@ private:
   // The estimate at `stamp_s` from the buffered /state/odometry; false when not covered.
   bool estimateAt(double stamp_s, Eigen::Isometry3d* T_M_B);
   void process(const Pair& pair);
-  // Creates the VO for this camera model and extrinsic (again when they change); why not. The
-  // first one is anchored on the estimator's pose at stamp_s when there is one (the vehicle may
-  // be climbing already), else on the take-off pose.
-  std::string prepare(const sensor_msgs::CameraInfo& left, const sensor_msgs::CameraInfo& right,
-                      double stamp_s);
+  // Creates the VO for this camera model and extrinsic (again when they change); why not.
+  std::string prepare(const sensor_msgs::CameraInfo& left, const sensor_msgs::CameraInfo& right);
   void publishStatus(const ros::Time& stamp, const odometry::StereoOdometry::Result& result);
   void publishFeatures(const Pair& pair);
 
