@@ -572,16 +572,21 @@ bool StereoOdometry::rowSearch(const cv::Mat& left, const cv::Mat& right, const 
     *offset = denominator < 0.0f ? std::clamp(0.5f * (a - c) / denominator, -0.5f, 0.5f) : 0.0f;
     return b - 0.25f * (a - c) * *offset;
   };
+  const auto isLocalMaximum = [this](int d)
+  { return scores_[d] >= scores_[d - 1] && scores_[d] >= scores_[d + 1]; };
   int best = -1;
   float best_peak = -1.0f, best_offset = 0.0f;
   for (int d = d_min + 1; d < d_max; ++d)
   {
     float offset;
-    if (scores_[d] >= scores_[d - 1] && scores_[d] >= scores_[d + 1] &&
-        peak(d, &offset) > best_peak)
+    if (!isLocalMaximum(d))
+      continue;
+    const float value = peak(d, &offset);
+    if (value > best_peak)
     {
       best = d;
-      best_peak = peak(d, &best_offset);
+      best_peak = value;
+      best_offset = offset;
     }
   }
   // A search-range end scoring as high: the match may lie outside the range.
@@ -594,7 +599,7 @@ bool StereoOdometry::rowSearch(const cv::Mat& left, const cv::Mat& right, const 
   for (int d = d_min + 1; d < d_max; ++d)
   {
     float offset;
-    if (std::abs(d - best) >= 2 && scores_[d] >= scores_[d - 1] && scores_[d] >= scores_[d + 1])
+    if (std::abs(d - best) >= 2 && isLocalMaximum(d))
       second = std::max(second, peak(d, &offset));
   }
   if (1.0f - best_peak > config_.stereo_uniqueness_ratio * (1.0f - second))
