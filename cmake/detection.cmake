@@ -24,6 +24,15 @@ if(TARGET detection_rendered_scenes_test)
                              SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
+# The structure tracker's fixes along the plane and cylinder missions, on rendered pairs.
+surface_teleop_unit_test(detection_rendered_fixes_test
+                         SOURCES test/unit/detection_rendered_fixes_test.cpp
+                         LIBS surface_teleop_detection surface_teleop_sim surface_teleop_vision)
+if(TARGET detection_rendered_fixes_test)
+  target_compile_definitions(detection_rendered_fixes_test PRIVATE
+                             SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
 # The cylinder_detector node and its ROS glue.
 surface_teleop_ros_library(surface_teleop_detection_ros
   SOURCES src/ros/detection_cylinder_detector.cpp

@@ -1,0 +1,213 @@
+// The structure tracker's position fixes on what the camera sees along the missions: pairs
+// rendered by the simulator's camera and matched by the stereo_depth node's matcher (one pair
+// per fix, as in flight), the structure detected from the mission's hover or ground pose.
+//
+// On the true pose a fix should be zero: what it says is the error it puts into the estimate.
+// Through an estimate off by a known drift, the same cloud should give that drift back.
+//
+// - The plane mission's facade, the mezzanine's front (config/scenes/warehouse.yaml: its edge
+//   beam with the hazard stripes, columns every 4.2 m, the railing; racks a metre behind), from
+//   poses along the mission's path: low, high, at its ends, turned away in the yaw spins. The
+//   front is not one plane: each view's stereo sees its own mix of the beam, the columns and the
+//   railing, and the fixes are off by 2.8 cm RMS, 5.4 cm at worst (mean +1.8 cm), while each
+//   claims 1 cm; through a drift of 8 cm a fix measures 52-93 % of it (the gate about the
+//   drifted estimate takes in more clutter on one side). doc/cylinder_detector.md, "Limits".
+// - The cylinder mission's pillar, from the orbit: within 3 cm (the detection's own offset
+//   from the ground pose), and a drift is measured in full.
+//
+// The bounds hold the figures measured when this test was written with a margin for the noise
+// draws, so that a change to the detector, the tracker or the matcher that makes them worse
+// fails.
+#include "detection_rendered_view.h"
+#include "surface_teleop/detection/structure_detector.h"
+#include "surface_teleop/detection/structure_tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace surface_teleop
+{
+namespace detection
+{
+namespace
+{
+constexpr double kPi = 3.14159265358979323846;
+const std::string kWarehouse =
+    std::string(SURFACE_TELEOP_SOURCE_DIR) + "/config/scenes/warehouse.yaml";
+
+struct Pose
+{
+  Eigen::Vector3d base_M;
+  double yaw_deg;
+};
+
+std::vector<Eigen::Vector3d> seenThrough(const RenderedView& view, const Eigen::Vector3d& drift_M)
+{
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(view.cloud_M.size());
+  for (const pcl::PointXYZ& p : view.cloud_M)
+    points.push_back(Eigen::Vector3d(p.x, p.y, p.z) + drift_M);
+  return points;
+}
+
+struct Figures
+{
+  double sum = 0.0, sum_sq = 0.0, worst = 0.0;
+  int fixes = 0;
+  void add(double error_m)
+  {
+    sum += error_m;
+    sum_sq += error_m * error_m;
+    worst = std::max(worst, std::abs(error_m));
+    ++fixes;
+  }
+  double rms() const
+  {
+    return std::sqrt(sum_sq / std::max(fixes, 1));
+  }
+  double mean() const
+  {
+    return sum / std::max(fixes, 1);
+  }
+};
+
+// config/scenarios/plane.yaml's path on the plane y = 0 (the front at y = 4): along the bottom,
+// the climb, along the top, down the middle, and the spins' headings at the top (90 deg faces
+// the front).
+std::vector<Pose> planeMissionPath()
+{
+  std::vector<Pose> path;
+  for (double x : {-4.7, -2.0, 1.0, 4.0, 7.0, 9.3})
+    path.push_back({{x, 0.0, 1.3}, 90.0});
+  for (double z : {2.5, 3.7, 5.0})
+    path.push_back({{5.4, 0.0, z}, 90.0});
+  for (double x : {9.3, 7.0, 4.0, 1.0, -1.6})
+    path.push_back({{x, 0.0, 5.9}, 90.0});
+  for (double z : {4.4, 3.1})
+    path.push_back({{1.1, 0.0, z}, 90.0});
+  for (double yaw_deg : {60.0, 120.0, 45.0, 135.0, 30.0, 150.0, 20.0, 160.0})
+    path.push_back({{-1.6, 0.0, 5.6}, yaw_deg});
+  return path;
+}
+
+TEST(StructureFixes, TheMezzanineFrontAlongThePlaneMission)
+{
+  // The facade detected from the hover on the virtual plane, tracked as the plane mission
+  // does (config/cylinder_detector.yaml's tracker block, onboard.launch's anchored margin).
+  const RenderedView hover = renderView(kWarehouse, 4, {-4.7, 0.0, 1.3}, kPi / 2.0, "plane");
+  const DetectionResult result =
+      StructureDetector().detectFacade(hover.cloud_M, hover.sensor_M, hover.forward_M);
+  ASSERT_TRUE(result.facade) << result.summary;
+  StructureTrackerConfig config;
+  config.facade_margin_m = 10.0;
+  const StructureTracker tracker(*result.facade, config);
+
+  const std::vector<Pose> path = planeMissionPath();
+  Figures true_pose;
+  double least_share = 1.0, most_share = 0.0;  // of a drift that a fix measures
+  std::uint64_t seed = 10;
+  for (const Pose& pose : path)
+  {
+    const RenderedView view =
+        renderView(kWarehouse, 1, pose.base_M, pose.yaw_deg * kPi / 180.0, "plane", ++seed);
+    const StructureAlignment fix =
+        tracker.align(seenThrough(view, Eigen::Vector3d::Zero()), view.sensor_M);
+    std::cout << "  at (" << pose.base_M.transpose() << "), yaw " << pose.yaw_deg << " deg: ";
+    if (!fix.valid)
+    {
+      std::cout << "no fix: " << fix.reason << "\n";
+      continue;
+    }
+    true_pose.add(fix.correction_m.y());
+    std::cout << "fix " << 100.0 * fix.correction_m.y() << " cm across the front (" << fix.points
+              << " points " << 100.0 * fix.rms_m << " cm RMS off its plane)";
+    // Through an estimate 8 cm off towards the front, and 8 cm away from it.
+    for (double drift : {0.08, -0.08})
+    {
+      const StructureAlignment drifted =
+          tracker.align(seenThrough(view, Eigen::Vector3d(0.0, drift, 0.0)), view.sensor_M);
+      ASSERT_TRUE(drifted.valid) << drifted.reason;
+      const double share = (fix.correction_m.y() - drifted.correction_m.y()) / drift;
+      least_share = std::min(least_share, share);
+      most_share = std::max(most_share, share);
+      std::cout << ", " << 100.0 * share << " % of a drift of " << 100.0 * drift << " cm";
+      // Along the front and up it nothing is observed: no correction there.
+      EXPECT_NEAR(drifted.correction_m.x(), 0.0, 0.01);
+      EXPECT_NEAR(drifted.correction_m.z(), 0.0, 0.01);
+    }
+    std::cout << "\n";
+  }
+  std::cout << "  " << true_pose.fixes << " fixes of " << path.size()
+            << " views on the true pose: mean " << 100.0 * true_pose.mean() << " cm, RMS "
+            << 100.0 * true_pose.rms() << " cm, worst " << 100.0 * true_pose.worst
+            << " cm; a fix measures " << 100.0 * least_share << "-" << 100.0 * most_share
+            << " % of a drift of 8 cm\n";
+  // Every view sees enough of the front for a fix.
+  EXPECT_EQ(true_pose.fixes, static_cast<int>(path.size()));
+  // Measured 2.8 cm RMS, 5.4 cm worst, 52-93 % of a drift.
+  EXPECT_LT(true_pose.rms(), 0.035);
+  EXPECT_LT(true_pose.worst, 0.07);
+  EXPECT_GT(least_share, 0.4);
+  EXPECT_LT(most_share, 1.1);
+}
+
+TEST(StructureFixes, ThePillarAroundTheCylinderMission)
+{
+  // The pillar detected from the cylinder mission's ground pose, tracked with the defaults.
+  const RenderedView ground = renderView(kWarehouse);
+  const DetectionResult result =
+      StructureDetector().detectPillar(ground.cloud_M, ground.sensor_M, ground.forward_M);
+  ASSERT_TRUE(result.pillar) << result.summary;
+  const StructureTracker tracker(*result.pillar);
+
+  // The orbit of config/surfaces/cylinder.yaml (4.5 m from the axis), facing the pillar, at
+  // heights between 1.5 and 4.5 m.
+  Figures true_pose;
+  double worst_drifted = 0.0;
+  std::uint64_t seed = 40;
+  int views = 0;
+  for (double angle_deg = 180.0; angle_deg < 540.0; angle_deg += 30.0, ++views)
+  {
+    const double a = angle_deg * kPi / 180.0;
+    const Eigen::Vector3d base(4.5 * std::cos(a), 4.5 * std::sin(a),
+                               1.5 + 3.0 * std::abs(std::sin(0.5 * a)));
+    const RenderedView view = renderView(kWarehouse, 1, base, a + kPi, "cylinder", ++seed);
+    const StructureAlignment fix =
+        tracker.align(seenThrough(view, Eigen::Vector3d::Zero()), view.sensor_M);
+    if (!fix.valid)
+    {
+      std::cout << "  at " << angle_deg << " deg: no fix: " << fix.reason << "\n";
+      continue;
+    }
+    EXPECT_EQ(fix.observed_directions, 2);  // two faces, or a corner, are in view
+    const Eigen::Vector2d error = fix.correction_m.head<2>();
+    true_pose.add(error.norm());
+    const Eigen::Vector3d drift(0.06, -0.05, 0.0);
+    const StructureAlignment drifted = tracker.align(seenThrough(view, drift), view.sensor_M);
+    ASSERT_TRUE(drifted.valid) << drifted.reason;
+    const double off = (drifted.correction_m.head<2>() - (error - drift.head<2>())).norm();
+    worst_drifted = std::max(worst_drifted, off);
+    std::cout << "  at " << angle_deg << " deg: fix (" << 100.0 * error.transpose()
+              << ") cm; through a drift of (6, -5) cm " << 100.0 * off << " cm off it\n";
+  }
+  std::cout << "  " << true_pose.fixes << " fixes of " << views << " views on the true pose: RMS "
+            << 100.0 * true_pose.rms() << " cm, worst " << 100.0 * true_pose.worst
+            << " cm; through the drift at worst " << 100.0 * worst_drifted << " cm off\n";
+  EXPECT_EQ(true_pose.fixes, views);
+  // Measured 2.1 cm RMS, 3.0 cm worst (the detection's offset), 0.8 cm through the drift.
+  EXPECT_LT(true_pose.rms(), 0.03);
+  EXPECT_LT(true_pose.worst, 0.045);
+  EXPECT_LT(worst_drifted, 0.015);
+}
+
+}  // namespace
+}  // namespace detection
+}  // namespace surface_teleop
