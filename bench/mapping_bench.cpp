@@ -214,8 +214,8 @@ int main(int argc, char** argv)
   // 170 bytes of marker fields a block (the node logs the exact serialized size).
   const double bytes_per_update =
       (24.0 * mesh_vertices_sent + 170.0 * meshed_blocks) / static_cast<double>(mesh_ms.size());
-  std::printf("  /map/mesh at 1 Hz (5 Hz depth): about %.0f kB per update, i.e. kB/s\n",
-              bytes_per_update / 1e3);
+  std::printf("  /map/mesh at 1 Hz (5 Hz depth): about %.0f kB per update, i.e. %.0f kB/s\n",
+              bytes_per_update / 1e3, bytes_per_update / 1e3);
   std::printf("  Open3D ExtractTriangleMesh of the whole volume, once: %.1f ms\n", o3d_mesh_ms);
 
   const MeshAccuracy a = evaluateMesh(mesher, *scene, frames, "pillar", orbit.max_depth_m);

@@ -210,6 +210,11 @@ def saved_mesh(run_dir, timeline):
     return path if os.path.exists(path) else None
 
 
+# The inspected structure of each mission: the name prefix of its objects in the scene
+# (config/scenes/warehouse.yaml), for the map's coverage of it.
+INSPECTED = {"cylinder": "pillar", "plane": "mezzanine", "tunnel": "wagon"}
+
+
 def structure_and_map(run_dir, timeline, scene, origin, structure="pillar"):
     """Runs tools/map_accuracy (cached in map_accuracy.json): the structure's true axis and
     radius, and with a saved mesh the vertex RMS to the true scene and the coverage of the
@@ -218,7 +223,9 @@ def structure_and_map(run_dir, timeline, scene, origin, structure="pillar"):
     ply = saved_mesh(run_dir, timeline)
     if os.path.exists(cache) and (ply is None or os.path.getmtime(cache) >= os.path.getmtime(ply)):
         with open(cache) as f:
-            return json.load(f)
+            cached = json.load(f)
+        if cached.get("structure") == structure:
+            return cached
     cmd = [map_accuracy_tool(), "--scene", scene, "--origin", origin, "--structure", structure]
     if ply:
         cmd += ["--ply", ply, "--trajectory", os.path.join(run_dir, "truth.tum")]
@@ -450,8 +457,8 @@ def ground_start_markdown(metrics):
                   "| map | this run |", "|---|---|",
                   "| vertex RMS distance to the true scene | %.2f cm (%d vertices, %.1f %% within 5 cm) |"
                   % (100 * m["rms_m"], m["vertices"], 100 * m["within_5cm"]),
-                  "| pillar surface seen (<= 6 m) with a vertex within 5 cm | %.1f %% of %d samples |"
-                  % (100 * m["coverage_5cm"], m["seen_samples"]), "",
+                  "| %s surface seen (<= 6 m) with a vertex within 5 cm | %.1f %% of %d samples |"
+                  % (m.get("structure", "pillar"), 100 * m["coverage_5cm"], m["seen_samples"]), "",
                   "![mesh](mesh.png)", ""]
     return "\n".join(lines)
 
@@ -551,14 +558,16 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
     facade = detection is not None and detection["accepted_surface"].get("type") == "plane"
     truth = {}
     if detection or saved_mesh(run_dir, timeline):
-        truth = structure_and_map(run_dir, timeline, scene, scenario)
+        truth = structure_and_map(run_dir, timeline, scene, scenario,
+                                  INSPECTED.get(scenario, "pillar"))
         if facade:
             metrics["detection"] = facade_detection_metrics(detection, surface)
         elif detection:
             metrics["detection"] = detection_metrics(detection, truth)
         if "rms_m" in truth:
-            metrics["map"] = {k: truth[k] for k in ("vertices", "rms_m", "within_5cm", "views",
-                                                    "seen_samples", "coverage_5cm", "by_object", "ply")}
+            metrics["map"] = {k: truth.get(k) for k in ("structure", "vertices", "rms_m",
+                                                        "within_5cm", "views", "seen_samples",
+                                                        "coverage_5cm", "by_object", "ply")}
     try:
         # The map's run of map_accuracy (with the trajectory) already measured it.
         flight_clearance = truth.get("clearance") or clearance(run_dir, scene, scenario)
