@@ -92,6 +92,7 @@ TsdfMap::TsdfMap(const Config& config) : config_(config)
   if (!why.empty())
     throw std::invalid_argument("TsdfMap: " + why);
   block_side_m_ = config_.voxel_size_m * kBlockSide;
+  key_cache_.assign(std::size_t{1} << kKeyCacheBits, KeyCacheEntry{});
 }
 
 GridIndex TsdfMap::blockIndexOf(const Eigen::Vector3d& p_M) const
@@ -114,14 +115,16 @@ const TsdfMap::Block* TsdfMap::block(const GridIndex& block_index) const
 
 std::size_t TsdfMap::allocate(const GridIndex& block_index, std::uint64_t key, bool* allocated)
 {
-  const auto inserted = index_.emplace(key, blocks_.size());
-  *allocated = inserted.second;
-  if (inserted.second)
-  {
-    blocks_.emplace_back();
-    blocks_.back().index = block_index;
-  }
-  return inserted.first->second;
+  // Most lookups find the block: find() first (emplace() builds a node before it looks).
+  const auto found = index_.find(key);
+  *allocated = found == index_.end();
+  if (!*allocated)
+    return found->second;
+  index_.emplace(key, blocks_.size());
+  blocks_.emplace_back();
+  blocks_.back().index = block_index;
+  touched_frame_.push_back(0);
+  return blocks_.size() - 1;
 }
 
 std::size_t TsdfMap::memoryBytes() const
@@ -130,7 +133,8 @@ std::size_t TsdfMap::memoryBytes() const
   const std::size_t node_bytes = 32;
   return blocks_.size() * sizeof(Block) + index_.size() * node_bytes +
          index_.bucket_count() * sizeof(void*) + changed_.capacity() * sizeof(std::size_t) +
-         touched_.capacity() * sizeof(std::size_t);
+         touched_.capacity() * sizeof(std::size_t) +
+         touched_frame_.capacity() * sizeof(std::uint32_t);
 }
 
 std::size_t TsdfMap::scratchBytes() const
@@ -171,33 +175,55 @@ TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth,
   const float z_max = static_cast<float>(config_.max_depth_m);
   const int stride = config_.allocation_stride_px;
   std::uint64_t last_key = ~std::uint64_t{0};
+  // In block units: the point at depth z along pixel (u, v)'s ray is t_b + z (x(u) R_b0 +
+  // y(v) R_b1 + R_b2), x and y the ray's slopes.
+  const double inv_side = 1.0 / block_side_m_;
+  const Eigen::Matrix3d R_b = T_M_C.linear() * inv_side;
+  const Eigen::Vector3d t_b = T_M_C.translation() * inv_side;
+  slope_x_.resize(static_cast<std::size_t>(view.width_px));
+  for (int u = 0; u < view.width_px; u += stride)
+    slope_x_[static_cast<std::size_t>(u)] = (u - view.cx_px) / view.fx_px;
   for (int v = 0; v < view.height_px; v += stride)
   {
     const float* row = view.depth_m.data() + static_cast<std::size_t>(v) * view.width_px;
+    const double y = (v - view.cy_px) / view.fy_px;
+    const Eigen::Vector3d row_dir = R_b.col(1) * y + R_b.col(2);
     for (int u = 0; u < view.width_px; u += stride)
     {
       const float d = row[u];
       if (!(d >= z_min && d <= z_max))
         continue;
-      const Eigen::Vector3d ray_C((u - view.cx_px) / view.fx_px, (v - view.cy_px) / view.fy_px,
-                                  1.0);
-      const Eigen::Vector3d near_M = T_M_C * (ray_C * std::max(d - trunc, 0.0));
-      const Eigen::Vector3d far_M = T_M_C * (ray_C * (d + trunc));
-      const int samples = 1 + static_cast<int>(std::ceil((far_M - near_M).norm() / step_m));
+      const double x = slope_x_[static_cast<std::size_t>(u)];
+      const Eigen::Vector3d dir_b = R_b.col(0) * x + row_dir;
+      const double z_near = std::max(d - trunc, 0.0), z_far = d + trunc;
+      const Eigen::Vector3d near_b = t_b + dir_b * z_near;
+      const Eigen::Vector3d span_b = dir_b * (z_far - z_near);
+      // The band's length along the ray (m): |(x, y, 1)| (z_far - z_near).
+      const double length_m = std::sqrt(1.0 + x * x + y * y) * (z_far - z_near);
+      const int samples = 1 + static_cast<int>(std::ceil(length_m / step_m));
       for (int i = 0; i <= samples; ++i)
       {
-        const GridIndex b = blockIndexOf(near_M + (far_M - near_M) * (double(i) / samples));
+        const Eigen::Vector3d p_b = near_b + span_b * (double(i) / samples);
+        const GridIndex b(floorDiv(p_b.x()), floorDiv(p_b.y()), floorDiv(p_b.z()));
         const std::uint64_t key = packIndex(b);
         if (key == last_key)
           continue;
         last_key = key;
-        bool allocated = false;
-        const std::size_t i_block = allocate(b, key, &allocated);
-        stats.blocks_allocated += allocated;
-        Block& block = blocks_[i_block];
-        if (block.touched_frame != frame_)
+        // The band's blocks come back pixel after pixel: a small direct-mapped cache of the
+        // last keys seen spares most hash lookups (blocks never move nor go, so an entry stays
+        // right across frames).
+        KeyCacheEntry& cached = key_cache_[(key * 0x9E3779B97F4A7C15ull) >> (64 - kKeyCacheBits)];
+        std::size_t i_block = cached.index;
+        if (cached.key != key)
         {
-          block.touched_frame = frame_;
+          bool allocated = false;
+          i_block = allocate(b, key, &allocated);
+          stats.blocks_allocated += allocated;
+          cached = {key, i_block};
+        }
+        if (touched_frame_[i_block] != frame_)
+        {
+          touched_frame_[i_block] = frame_;
           touched_.push_back(i_block);
         }
       }
@@ -334,28 +360,29 @@ template <typename Extremum>
 void TsdfMap::slidingExtremum(float* line, int n, int stride, int r, float neutral,
                               Extremum extremum)
 {
-  // van Herk / Gil-Werman: over the line padded by r neutral values on both sides, cut into
-  // blocks of the window's length k, a window [i, i + k - 1] is the suffix of one block and
-  // the prefix of the next: two running extrema, O(1) a pixel whatever r.
+  // Over the line padded by r neutral values on both sides, by doubling: after the pass with
+  // span s, prefix_[i] is the extremum of the s values from i on; the window [i, i + 2r] is
+  // then two overlapping spans. Each pass is one contiguous loop (vectorised), log2(2r + 1)
+  // passes: for the small radii of the edge filter cheaper than van Herk's two running extrema,
+  // whose loops carry a dependency from one value to the next.
   const int k = 2 * r + 1;
   const int padded = n + 2 * r;
-  line_.assign(padded, neutral);
+  prefix_.assign(padded, neutral);
   for (int i = 0; i < n; ++i)
-    line_[i + r] = line[i * stride];
-  prefix_.resize(padded);
+    prefix_[i + r] = line[i * stride];
   suffix_.resize(padded);
-  for (int start = 0; start < padded; start += k)
+  int span = 1;
+  for (; 2 * span <= k; span *= 2)
   {
-    const int end = std::min(start + k, padded);
-    prefix_[start] = line_[start];
-    for (int i = start + 1; i < end; ++i)
-      prefix_[i] = extremum(prefix_[i - 1], line_[i]);
-    suffix_[end - 1] = line_[end - 1];
-    for (int i = end - 2; i >= start; --i)
-      suffix_[i] = extremum(suffix_[i + 1], line_[i]);
+    const float* from = prefix_.data();
+    float* to = suffix_.data();
+    for (int i = 0; i + span < padded; ++i)
+      to[i] = extremum(from[i], from[i + span]);
+    prefix_.swap(suffix_);
   }
+  const float* spans = prefix_.data();
   for (int i = 0; i < n; ++i)
-    line[i * stride] = extremum(suffix_[i], prefix_[i + k - 1]);
+    line[i * stride] = extremum(spans[i], spans[i + k - span]);
 }
 
 void TsdfMap::updateBlock(std::size_t i_block, const DepthImage& depth,

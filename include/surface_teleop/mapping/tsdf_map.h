@@ -102,9 +102,8 @@ public:
   struct Block
   {
     GridIndex index;
-    Voxel voxels[kBlockVoxels];       // x fastest, then y, then z
-    bool changed = false;             // since the last takeChangedBlocks()
-    std::uint32_t touched_frame = 0;  // the last integrate() whose band crossed it
+    Voxel voxels[kBlockVoxels];  // x fastest, then y, then z
+    bool changed = false;        // since the last takeChangedBlocks()
   };
 
   struct IntegrationStats
@@ -181,10 +180,23 @@ private:
   std::deque<Block> blocks_;  // a deque: blocks never move once allocated
   std::vector<std::size_t> changed_;
   std::vector<std::size_t> touched_;  // scratch of integrate()
-  DepthImage filtered_;               // scratch of integrate(): depth without its edges
+  // Per block (as blocks_): the last integrate() whose band crossed it. Apart from the blocks'
+  // 4 kB of voxels, so that the allocation pass's checks stay in cache.
+  std::vector<std::uint32_t> touched_frame_;
+  std::vector<double> slope_x_;  // scratch of integrate(): (u - cx) / fx of each column
+  DepthImage filtered_;          // scratch of integrate(): depth without its edges
   // Scratch of filterDepth(): nearest and farthest depth around each pixel, one padded line.
   std::vector<float> near_m_, far_m_, line_, prefix_, suffix_;
   std::uint32_t frame_ = 0;
+  // Scratch of integrate()'s allocation pass: packed key -> index in blocks_, direct-mapped.
+  // No packed key has its top bit set (packIndex: 63 bits), so ~0 marks an empty entry.
+  static constexpr int kKeyCacheBits = 12;
+  struct KeyCacheEntry
+  {
+    std::uint64_t key = ~std::uint64_t{0};
+    std::size_t index = 0;
+  };
+  std::vector<KeyCacheEntry> key_cache_;
 };
 
 // Packs a block index (each coordinate within +-2^20 blocks: +-420 km at 5 cm) into a hash key.
