@@ -328,6 +328,7 @@ std::vector<StereoDataset> warehouseDatasets()
   };
   const View views[] = {{"warehouse pillar", "cylinder", -4.5, 0.0, 3.0, 0.0},
                         {"warehouse mezzanine", "plane", 2.0, 0.0, 2.5, M_PI / 2},
+                        {"warehouse deck, high", "plane", 4.0, 0.0, 5.9, M_PI / 2},
                         {"warehouse wagon side", "tunnel", 0.0, -3.4, 1.8, M_PI / 2}};
   std::vector<StereoDataset> sets;
   for (const View& v : views)
