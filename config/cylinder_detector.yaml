@@ -28,5 +28,6 @@ tracker:
   point_sigma_m: 0.03
   independent_points: 50       # correlated stereo errors: at most this many points count
   min_std_m: 0.01
+  facade_min_std_m: 0.03       # a facade's fix: 2.8 cm RMS measured on the mezzanine's front
   max_correction_m: 0.25
   max_rms_m: 0.06

@@ -38,6 +38,7 @@ std::string validate(const StructureTrackerConfig& c)
       .positive("point_sigma_m", c.point_sigma_m)
       .inRange("independent_points", c.independent_points, 1.0, 1e6)
       .positive("min_std_m", c.min_std_m)
+      .positive("facade_min_std_m", c.facade_min_std_m)
       .inRange("min_information_share", c.min_information_share, 1e-6, 1.0)
       .require(c.unobserved_std_m > c.min_std_m, "unobserved_std_m must exceed min_std_m")
       .positive("max_correction_m", c.max_correction_m)
@@ -224,13 +225,16 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
       std::min(1.0, config_.independent_points / static_cast<double>(used.size()));
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(information * count_scale);
   const double strongest = eigen.eigenvalues().maxCoeff();
+  const double min_std_m = shape_ == Shape::kFacade
+                               ? std::max(config_.min_std_m, config_.facade_min_std_m)
+                               : config_.min_std_m;
   Eigen::Vector3d variance;
   for (int i = 0; i < 3; ++i)
   {
     const double lambda = eigen.eigenvalues()(i);
     if (strongest > 0.0 && lambda >= config_.min_information_share * strongest)
     {
-      const double std_m = std::max(config_.point_sigma_m / std::sqrt(lambda), config_.min_std_m);
+      const double std_m = std::max(config_.point_sigma_m / std::sqrt(lambda), min_std_m);
       variance(i) = std_m * std_m;
       ++out.observed_directions;
     }

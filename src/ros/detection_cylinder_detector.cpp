@@ -76,6 +76,7 @@ void readTrackerConfig(const ParamReader& params, detection::StructureTracker::C
   params.read("tracker/point_sigma_m", &c.point_sigma_m);
   params.read("tracker/independent_points", &c.independent_points);
   params.read("tracker/min_std_m", &c.min_std_m);
+  params.read("tracker/facade_min_std_m", &c.facade_min_std_m);
   params.read("tracker/min_information_share", &c.min_information_share);
   params.read("tracker/unobserved_std_m", &c.unobserved_std_m);
   params.read("tracker/max_correction_m", &c.max_correction_m);

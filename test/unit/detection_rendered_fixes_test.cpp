@@ -9,8 +9,9 @@
 //   beam with the hazard stripes, columns every 4.2 m, the railing; racks a metre behind), from
 //   poses along the mission's path: low, high, at its ends, turned away in the yaw spins. The
 //   front is not one plane: each view's stereo sees its own mix of the beam, the columns and the
-//   railing, and the fixes are off by 2.8 cm RMS, 5.4 cm at worst (mean +1.8 cm), while each
-//   claims 1 cm; through a drift of 8 cm a fix measures 52-93 % of it (the gate about the
+//   railing, and the fixes are off by 2.8 cm RMS, 5.4 cm at worst (mean +1.8 cm): each now
+//   claims at least 3 cm (tracker/facade_min_std_m; 1 cm before); through a drift of 8 cm a
+//   fix measures 52-93 % of it (the gate about the
 //   drifted estimate takes in more clutter on one side). doc/cylinder_detector.md, "Limits".
 // - The cylinder mission's pillar, from the orbit: within 3 cm (the detection's own offset
 //   from the ground pose), and a drift is measured in full.
@@ -24,6 +25,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -127,6 +129,11 @@ TEST(StructureFixes, TheMezzanineFrontAlongThePlaneMission)
       continue;
     }
     true_pose.add(fix.correction_m.y());
+    // It claims what it is worth: no direction tighter than the fixes' measured 2.8 cm RMS
+    // (the defaults' facade_min_std_m, 3 cm).
+    const double least_variance =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(fix.covariance).eigenvalues().minCoeff();
+    EXPECT_GE(std::sqrt(least_variance), 0.028);
     std::cout << "fix " << 100.0 * fix.correction_m.y() << " cm across the front (" << fix.points
               << " points " << 100.0 * fix.rms_m << " cm RMS off its plane)";
     // Through an estimate 8 cm off towards the front, and 8 cm away from it.

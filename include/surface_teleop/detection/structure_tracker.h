@@ -45,6 +45,10 @@ struct StructureTrackerConfig
   double point_sigma_m = 0.03;     // one point's noise at the inspection distance
   double independent_points = 50;  // correlated stereo errors: at most this many count
   double min_std_m = 0.01;         // floor on a fused direction's standard deviation
+  // A facade's floor: a fix across a facade that is not one flat face is worth what the mix of
+  // its parts in view makes of it, not its points' noise (the mezzanine's front: 2.8 cm RMS on
+  // the true pose, detection_rendered_fixes_test). The larger of the two floors applies.
+  double facade_min_std_m = 0.03;
   // Directions whose information is below this share of the strongest one's are not observed
   // (along a single face, up a pillar): they get unobserved_std_m.
   double min_information_share = 0.05;
