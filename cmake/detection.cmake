@@ -15,23 +15,18 @@ surface_teleop_unit_test(detection_structure_tracker_test
                          SOURCES test/unit/detection_structure_tracker_test.cpp
                          LIBS surface_teleop_detection)
 
-# On pairs rendered by the simulator's camera and matched by the stereo_depth node's matcher.
-surface_teleop_unit_test(detection_rendered_scenes_test
-                         SOURCES test/unit/detection_rendered_scenes_test.cpp
-                         LIBS surface_teleop_detection surface_teleop_sim surface_teleop_vision)
-if(TARGET detection_rendered_scenes_test)
-  target_compile_definitions(detection_rendered_scenes_test PRIVATE
-                             SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
-
-# The structure tracker's fixes along the plane and cylinder missions, on rendered pairs.
-surface_teleop_unit_test(detection_rendered_fixes_test
-                         SOURCES test/unit/detection_rendered_fixes_test.cpp
-                         LIBS surface_teleop_detection surface_teleop_sim surface_teleop_vision)
-if(TARGET detection_rendered_fixes_test)
-  target_compile_definitions(detection_rendered_fixes_test PRIVATE
-                             SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
+# On pairs rendered by the simulator's camera and matched by the stereo_depth node's matcher:
+# the detector on the missions' scenes (scenes), the structure tracker's fixes along the plane
+# and cylinder missions (fixes).
+foreach(rendered scenes fixes)
+  surface_teleop_unit_test(detection_rendered_${rendered}_test
+                           SOURCES test/unit/detection_rendered_${rendered}_test.cpp
+                           LIBS surface_teleop_detection surface_teleop_sim surface_teleop_vision)
+  if(TARGET detection_rendered_${rendered}_test)
+    target_compile_definitions(detection_rendered_${rendered}_test PRIVATE
+                               SURFACE_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endif()
+endforeach()
 
 # The cylinder_detector node and its ROS glue.
 surface_teleop_ros_library(surface_teleop_detection_ros

@@ -11,8 +11,8 @@
 //   front is not one plane: each view's stereo sees its own mix of the beam, the columns and the
 //   railing, and the fixes are off by 2.8 cm RMS, 5.4 cm at worst (mean +1.8 cm): each now
 //   claims at least 3 cm (tracker/facade_min_std_m; 1 cm before); through a drift of 8 cm a
-//   fix measures 52-93 % of it (the gate about the
-//   drifted estimate takes in more clutter on one side). doc/cylinder_detector.md, "Limits".
+//   fix measures 52-93 % of it (the gate about the drifted estimate takes in more clutter on
+//   one side). doc/cylinder_detector.md, "Limits".
 // - The cylinder mission's pillar, from the orbit: within 3 cm (the detection's own offset
 //   from the ground pose), and a drift is measured in full.
 //
@@ -31,7 +31,6 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
