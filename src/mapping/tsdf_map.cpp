@@ -140,7 +140,8 @@ std::size_t TsdfMap::memoryBytes() const
 std::size_t TsdfMap::scratchBytes() const
 {
   return sizeof(float) * (filtered_.depth_m.capacity() + near_m_.capacity() + far_m_.capacity() +
-                          line_.capacity() + prefix_.capacity() + suffix_.capacity());
+                          line_.capacity() + prefix_.capacity() + suffix_.capacity()) +
+         sizeof(double) * slope_x_.capacity() + sizeof(KeyCacheEntry) * key_cache_.capacity();
 }
 
 TsdfMap::IntegrationStats TsdfMap::integrate(const DepthImage& depth,

@@ -153,8 +153,8 @@ public:
   }
   // Bytes held by the map: the blocks and the hash table's nodes and buckets.
   std::size_t memoryBytes() const;
-  // Bytes of the per-frame buffers (the filtered depth and the edge filter's), which do not
-  // grow with the map.
+  // Bytes of the per-frame buffers (the filtered depth, the edge filter's, the allocation's
+  // key cache and column slopes), which do not grow with the map.
   std::size_t scratchBytes() const;
 
 private:
