@@ -30,6 +30,8 @@ struct Draw
   double mean_wind_direction_rad;
   double turbulence_xy_mps;
   double gust_peak_mps;
+  double attitude_bias_roll_rad;  // the reported attitude's constant tilt
+  double attitude_bias_pitch_rad;
 };
 
 constexpr double kMassSpread = 0.15;        // +-15 % around the nominal mass
@@ -42,6 +44,7 @@ constexpr double kMinTurbulenceMps = 0.2;
 constexpr double kMaxTurbulenceMps = 0.5;
 constexpr double kMinGustPeakMps = 1.0;  // the strongest gust of the flight
 constexpr double kMaxGustPeakMps = 2.0;
+constexpr double kMaxAttitudeBiasRad = 1.0 * M_PI / 180.0;  // per axis, of the reported attitude
 
 Draw drawVehicle(std::uint64_t seed, double nominal_mass_kg)
 {
@@ -57,6 +60,9 @@ Draw drawVehicle(std::uint64_t seed, double nominal_mass_kg)
   d.mean_wind_direction_rad = in(-M_PI, M_PI);
   d.turbulence_xy_mps = in(kMinTurbulenceMps, kMaxTurbulenceMps);
   d.gust_peak_mps = in(kMinGustPeakMps, kMaxGustPeakMps);
+  // Drawn after the others, so that the earlier draws of a seed are those of the bench before.
+  d.attitude_bias_roll_rad = in(-kMaxAttitudeBiasRad, kMaxAttitudeBiasRad);
+  d.attitude_bias_pitch_rad = in(-kMaxAttitudeBiasRad, kMaxAttitudeBiasRad);
   return d;
 }
 
@@ -78,6 +84,8 @@ robustness::MissionSetup setupFor(const Draw& d, std::uint64_t seed,
   setup.sim.disturbance.gust_min_peak_mps = std::min(kMinGustPeakMps, d.gust_peak_mps);
   setup.sim.disturbance.gust_peak_mps = d.gust_peak_mps;
   setup.localization.seed = seed;
+  setup.localization.orientation_bias_roll_rad = d.attitude_bias_roll_rad;
+  setup.localization.orientation_bias_pitch_rad = d.attitude_bias_pitch_rad;
   return setup;
 }
 
@@ -112,8 +120,11 @@ int main(int argc, char** argv)
       1000 * kMaxLatencyS, 1000 * control::StatePredictorConfig().command_latency_s);
   std::printf(
       "  wind: draft 0-%.1f m/s any direction, turbulence %.1f-%.1f m/s, gusts peaking "
-      "%.1f-%.1f m/s; other effects at their config/m100_sim.yaml defaults\n",
-      kMaxMeanWindMps, kMinTurbulenceMps, kMaxTurbulenceMps, kMinGustPeakMps, kMaxGustPeakMps);
+      "%.1f-%.1f m/s; other effects at their config/m100_sim.yaml defaults\n"
+      "  reported attitude: tilted by a constant %.1f deg or less per axis, noise %.2f deg\n",
+      kMaxMeanWindMps, kMinTurbulenceMps, kMaxTurbulenceMps, kMinGustPeakMps, kMaxGustPeakMps,
+      kMaxAttitudeBiasRad * 180.0 / M_PI,
+      sim::OdometryNoiseModel::Config().orientation_noise_rad * 180.0 / M_PI);
 
   struct Target
   {

@@ -21,6 +21,9 @@ surface_teleop_unit_test(control_velocity_filter_test
                          LIBS surface_teleop_control)
 surface_teleop_unit_test(control_feedback_test SOURCES test/unit/control_feedback_test.cpp
                          LIBS surface_teleop_control)
+surface_teleop_unit_test(control_disturbance_observer_test
+                         SOURCES test/unit/control_disturbance_observer_test.cpp
+                         LIBS surface_teleop_control)
 surface_teleop_unit_test(control_state_predictor_test
                          SOURCES test/unit/control_state_predictor_test.cpp
                          LIBS surface_teleop_control)

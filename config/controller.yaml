@@ -54,6 +54,7 @@ disturbance:                 # disturbance observer (extension: wind, drag, imba
   bandwidth_radps: 2.0
   max_estimate_mps2: 2.5
   actuator_time_constant_s: 0.2  # the autopilot's attitude response (only with prediction off)
+  attitude_bandwidth_radps: 10.0  # the measured-attitude observer (0: off; needs prediction on)
 
 prediction:                  # latency compensation (extension): eq. (16) on the predicted state
   enabled: true

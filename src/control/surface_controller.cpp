@@ -16,6 +16,9 @@ namespace
 constexpr double kMaxStepS = 0.1;
 // The back-away hands over to the autopilot at the latest this long after its profile ends.
 constexpr double kBackAwayMarginS = 10.0;
+// A measured attitude tilted beyond this (the M100's 35 deg limit and a margin) is not used by
+// the disturbance observer: a flip or a bad pose, not a thrust direction.
+constexpr double kMaxMeasuredTiltRad = 60.0 * M_PI / 180.0;
 
 std::string prefixed(const std::string& part, const std::string& reason)
 {
@@ -551,7 +554,19 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
     predictor_.observeLatency(state.received_s - state.stamp_s);
   predictor_.advance(state.stamp_s);
   if (config_.prediction.enabled)
-    disturbance_.updateWithApplied(state.velocity, predictor_.appliedAcceleration(), dt);
+  {
+    // The acceleration of the measured attitude: the model's vertical specific thrust along the
+    // measured thrust axis (doc/surface_controller.md, "Disturbance observer").
+    const Eigen::Vector3d applied = predictor_.appliedAcceleration();
+    const Eigen::Vector3d& axis = state.thrust_axis;
+    const bool upright = axis.allFinite() && axis.z() > std::cos(kMaxMeasuredTiltRad);
+    Eigen::Vector3d measured = applied;
+    if (upright)
+      measured.head<2>() =
+          (config_.feedback.gravity_mps2 + applied.z()) / axis.z() * axis.head<2>();
+    disturbance_.updateWithApplied(state.velocity, applied, dt, upright ? &measured : nullptr,
+                                   state.yaw_rad);
+  }
   else
     disturbance_.update(state.velocity, commanded_acceleration_, dt);
   VehicleState fed = state;

@@ -281,6 +281,7 @@ MissionResult flyMission(const Scenario& scenario, const control::SurfaceSpec& s
         state.velocity = estimate.orientation * estimate.linear_velocity_body_mps;
         const Eigen::Matrix3d r = estimate.orientation.toRotationMatrix();
         state.yaw_rad = std::atan2(r(1, 0), r(0, 0));
+        state.thrust_axis = r.col(2);
         state.stamp_s = estimate.stamp_s;
         const double state_dt = last_state_stamp_s < 0.0 ? 0.0 : state.stamp_s - last_state_stamp_s;
         last_state_stamp_s = state.stamp_s;

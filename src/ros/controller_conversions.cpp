@@ -136,6 +136,7 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("disturbance/bandwidth_radps", &c.disturbance.bandwidth_radps);
   p.read("disturbance/max_estimate_mps2", &c.disturbance.max_estimate_mps2);
   p.read("disturbance/actuator_time_constant_s", &c.disturbance.actuator_time_constant_s);
+  p.read("disturbance/attitude_bandwidth_radps", &c.disturbance.attitude_bandwidth_radps);
   p.read("prediction/enabled", &c.prediction.enabled);
   p.read("prediction/localization_latency_s", &c.prediction.localization_latency_s);
   p.read("prediction/measure_localization_latency", &c.prediction.measure_localization_latency);
@@ -270,6 +271,7 @@ control::VehicleState fromMessage(const nav_msgs::Odometry& odometry)
   s.velocity = q_map_base.normalized() * toEigen(odometry.twist.twist.linear);
   const Eigen::Matrix3d r = q_map_base.normalized().toRotationMatrix();
   s.yaw_rad = std::atan2(r(1, 0), r(0, 0));
+  s.thrust_axis = r.col(2);
   s.stamp_s = odometry.header.stamp.toSec();
   return s;
 }

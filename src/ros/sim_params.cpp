@@ -114,6 +114,8 @@ sim::OdometryNoiseModel::Config readOdometryNoiseConfig(const ParamReader& p)
   p.read("position_noise_m", &c.position_noise_m);
   p.read("velocity_noise_mps", &c.velocity_noise_mps);
   p.read("orientation_noise_rad", &c.orientation_noise_rad);
+  p.read("orientation_bias_roll_rad", &c.orientation_bias_roll_rad);
+  p.read("orientation_bias_pitch_rad", &c.orientation_bias_pitch_rad);
   p.read("angular_velocity_noise_rad_s", &c.angular_velocity_noise_rad_s);
   p.read("latency_s", &c.latency_s);
   readSeed(p, "seed", &c.seed);

@@ -75,6 +75,8 @@ TEST(OdometryNoiseModel, OrientationNoiseRotatesByTheConfiguredAngle)
   OdometryNoiseModel::Config config;
   config.latency_s = 0.0;
   config.orientation_noise_rad = 0.01;
+  config.orientation_bias_roll_rad = 0.0;
+  config.orientation_bias_pitch_rad = 0.0;
   OdometryNoiseModel model(config);
   double angle_sq = 0.0;
   const int samples = 20000;
@@ -89,12 +91,63 @@ TEST(OdometryNoiseModel, OrientationNoiseRotatesByTheConfiguredAngle)
   EXPECT_NEAR(std::sqrt(angle_sq / samples), 0.01 * std::sqrt(3.0), 0.001);
 }
 
+TEST(OdometryNoiseModel, OrientationBiasTiltsTheReportedThrustAxisByTheConfiguredAngles)
+{
+  OdometryNoiseModel::Config config;
+  config.latency_s = 0.0;
+  config.orientation_noise_rad = 0.0;
+  config.orientation_bias_roll_rad = 0.01;
+  config.orientation_bias_pitch_rad = -0.02;
+  OdometryNoiseModel model(config);
+  OdometrySample truth = truthAt(0.0);
+  truth.orientation = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ());  // yawed: a body tilt
+  model.push(truth, 0.0);
+  const OdometrySample out = model.popReady(0.0).front();
+  // The body z axis as reported, in the body frame of the truth: rolled and pitched.
+  const Eigen::Vector3d z =
+      truth.orientation.conjugate() * (out.orientation * Eigen::Vector3d::UnitZ());
+  EXPECT_NEAR(z.y(), -std::sin(0.01), 2e-4);  // roll right side down tips z towards -y
+  EXPECT_NEAR(z.x(), std::sin(-0.02), 2e-4);  // pitch about +y tips z towards +x
+  EXPECT_NEAR(Eigen::AngleAxisd(truth.orientation.conjugate() * out.orientation).angle(),
+              std::hypot(0.01, 0.02), 1e-9);
+}
+
+TEST(OdometryNoiseModel, AnAttitudeErrorDoesNotTurnTheVelocityInMap)
+{
+  // A state estimator's velocity comes from its positions: with its attitude off by a bias, it
+  // still reports the true map velocity, expressed in its own body frame.
+  OdometryNoiseModel::Config config;
+  config.latency_s = 0.0;
+  config.velocity_noise_mps = 0.0;
+  config.orientation_noise_rad = 0.01;
+  config.orientation_bias_roll_rad = 0.05;
+  config.orientation_bias_pitch_rad = 0.03;
+  OdometryNoiseModel model(config);
+  for (int k = 0; k < 100; ++k)
+  {
+    OdometrySample truth = truthAt(k);
+    truth.orientation = Eigen::AngleAxisd(0.1 * k, Eigen::Vector3d::UnitZ()) *
+                        Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY());
+    truth.linear_velocity_body_mps = Eigen::Vector3d(1.0, -0.5, 0.3);
+    model.push(truth, k);
+    const OdometrySample out = model.popReady(k).front();
+    const Eigen::Vector3d true_map = truth.orientation * truth.linear_velocity_body_mps;
+    const Eigen::Vector3d reported_map = out.orientation * out.linear_velocity_body_mps;
+    EXPECT_LT((reported_map - true_map).norm(), 1e-9) << "sample " << k;
+    // ... while the body-frame twist itself is re-expressed (the rotation is not a no-op).
+    EXPECT_GT((out.linear_velocity_body_mps - truth.linear_velocity_body_mps).norm(), 0.03);
+  }
+}
+
 TEST(OdometryNoiseModel, ConfigValidationNamesTheBadField)
 {
   OdometryNoiseModel::Config config;
   EXPECT_EQ(validate(config), "");
   config.latency_s = -0.1;
   EXPECT_NE(validate(config).find("latency_s"), std::string::npos);
+  config.latency_s = 0.0;
+  config.orientation_bias_pitch_rad = 0.5;
+  EXPECT_NE(validate(config).find("orientation_bias_pitch_rad"), std::string::npos);
 }
 
 }  // namespace sim

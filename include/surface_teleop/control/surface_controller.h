@@ -24,6 +24,7 @@
 #include "surface_teleop/control/yaw_controller.h"
 
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -115,7 +116,10 @@ struct VehicleState
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // xi in map (m)
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // v in map (m/s)
   double yaw_rad = 0.0;                                // psi_c (ENU)
-  double stamp_s = 0.0;                                // when it was true: the controller's clock
+  // base_link's z axis (the thrust's direction) in map, from the pose's orientation: the
+  // disturbance observer's attitude aiding. NaN: unknown (the model-based observer alone).
+  Eigen::Vector3d thrust_axis = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double stamp_s = 0.0;     // when it was true: the controller's clock
   double received_s = 0.0;  // when it arrived on the node's clock (0: unknown, = stamp_s)
 };
 

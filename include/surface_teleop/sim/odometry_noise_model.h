@@ -33,9 +33,15 @@ class OdometryNoiseModel
 public:
   struct Config
   {
-    double position_noise_m = 0.01;      // per axis, standard deviation
-    double velocity_noise_mps = 0.01;    // per axis
-    double orientation_noise_rad = 0.0;  // per axis, small rotation
+    double position_noise_m = 0.01;    // per axis, standard deviation
+    double velocity_noise_mps = 0.01;  // per axis
+    // Per axis, small rotation: about the noise of DJI's attitude estimate (0.2 deg).
+    double orientation_noise_rad = 0.003;
+    // A constant tilt of the reported orientation about body x and y (an IMU mounted slightly
+    // askew, the autopilot's attitude estimate off the thrust axis: half a degree): the
+    // attitude-aided disturbance observer must not turn it into a steady error.
+    double orientation_bias_roll_rad = 0.0087;
+    double orientation_bias_pitch_rad = -0.0087;
     double angular_velocity_noise_rad_s = 0.0;
     double latency_s = 0.05;
     std::uint64_t seed = 6;
