@@ -13,6 +13,7 @@ input:                       # operator input shaping, eq. (9)
   min_speed_mps: 0.05        # v_min (dead zone)
   max_yaw_rate_radps: 0.5    # omega_max
   min_yaw_rate_radps: 0.02
+  max_acceleration_mps2: 0.5  # slew limit on the operator's velocity (extension; 0: the paper's step)
 
 filter:                      # edge velocity filter, eqs. (10)-(14)
   activation_distance_m: 0.2 # d_act

@@ -22,6 +22,9 @@ std::string validate(const InputShapingConfig& c)
   else if (!(c.min_yaw_rate_radps >= 0.0) || !(c.min_yaw_rate_radps < c.max_yaw_rate_radps))
     out << "min_yaw_rate_radps must be in [0, max_yaw_rate_radps) (got " << c.min_yaw_rate_radps
         << ")";
+  else if (!(c.max_acceleration_mps2 >= 0.0) || !std::isfinite(c.max_acceleration_mps2))
+    out << "max_acceleration_mps2 must be >= 0 (0: no slew limit; got " << c.max_acceleration_mps2
+        << ")";
   return out.str();
 }
 
@@ -36,6 +39,18 @@ Eigen::Vector2d shapeTangentialVelocity(const Eigen::Vector2d& v_t, const InputS
 {
   return Eigen::Vector2d(shapeComponent(v_t.x(), c.min_speed_mps, c.max_speed_mps),
                          shapeComponent(v_t.y(), c.min_speed_mps, c.max_speed_mps));
+}
+
+Eigen::Vector2d slewTangentialVelocity(const Eigen::Vector2d& current,
+                                       const Eigen::Vector2d& target, double dt_s,
+                                       const InputShapingConfig& c)
+{
+  if (!(c.max_acceleration_mps2 > 0.0) || !(dt_s > 0.0) || !current.allFinite())
+    return target;
+  const Eigen::Vector2d delta = target - current;
+  const double step = c.max_acceleration_mps2 * dt_s;
+  const double norm = delta.norm();
+  return norm > step ? Eigen::Vector2d(current + delta * (step / norm)) : target;
 }
 
 double shapeYawRate(double yaw_rate, const InputShapingConfig& c)

@@ -671,8 +671,11 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
     case MissionState::kTeleop:
     {
       // eqs. (10)-(14) on the shaped input, then projection into I.
+      // The operator's velocity, slew-limited, then eqs. (10)-(14): the fence acts last.
+      operator_velocity_ = slewTangentialVelocity(operator_velocity_, out.v_operator,
+                                                  std::min(dt, kMaxStepS), config_.input);
       const FilteredVelocity filtered =
-          filterVelocity(out.v_operator, projection.edges, config_.filter,
+          filterVelocity(operator_velocity_, projection.edges, config_.filter,
                          Eigen::Vector2d(fed.velocity.dot(projection.frame.e2),
                                          fed.velocity.dot(projection.frame.e3)));
       out.v_filtered = filtered.v_t;
@@ -686,6 +689,8 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
     }
   }
   out.state = state_;
+  if (state_ != MissionState::kTeleop)
+    operator_velocity_.setZero();  // tele-operation starts from rest on the surface
 
   out.disturbance = disturbance_.estimate();
   out.u = stateFeedback(out.xi_des, out.v_des, fed.position, fed.velocity, config_.feedback,

@@ -83,6 +83,7 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("input/min_speed_mps", &c.input.min_speed_mps);
   p.read("input/max_yaw_rate_radps", &c.input.max_yaw_rate_radps);
   p.read("input/min_yaw_rate_radps", &c.input.min_yaw_rate_radps);
+  p.read("input/max_acceleration_mps2", &c.input.max_acceleration_mps2);
   p.read("filter/activation_distance_m", &c.filter.activation_distance_m);
   p.read("filter/repulsion_gain", &c.filter.repulsion_gain);
   p.read("filter/braking_time_s", &c.filter.braking_time_s);

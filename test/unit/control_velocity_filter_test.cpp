@@ -169,6 +169,31 @@ TEST(InputShaping, SaturatesAndDeadZonesEachComponent)
   EXPECT_EQ(shapeYawRate(-3.0, c), -0.5);
 }
 
+TEST(InputShaping, GivenAStickReversalThenTheVelocityTurnsAtTheSlewLimit)
+{
+  InputShapingConfig c;  // 0.5 m/s^2
+  const double dt = 0.01;
+  Vector2d v(0.5, 0.0);
+  const Vector2d reversed(-0.5, 0.3);
+  int steps = 0;
+  while (v != reversed && steps < 1000)
+  {
+    const Vector2d next = slewTangentialVelocity(v, reversed, dt, c);
+    EXPECT_LE((next - v).norm(), 0.5 * dt + 1e-12);  // never faster than the limit
+    v = next;
+    ++steps;
+  }
+  // |(-1.0, 0.3)| = 1.044 m/s of change at 0.5 m/s^2: 2.09 s, reached exactly.
+  EXPECT_EQ(v, reversed);
+  EXPECT_NEAR(steps * dt, (reversed - Vector2d(0.5, 0.0)).norm() / 0.5, 0.011);
+  // 0 is the paper's step; a bad step or state gives the target, never a NaN.
+  c.max_acceleration_mps2 = 0.0;
+  EXPECT_EQ(slewTangentialVelocity(Vector2d(0.5, 0.0), reversed, dt, c), reversed);
+  c.max_acceleration_mps2 = 0.5;
+  EXPECT_EQ(slewTangentialVelocity(Vector2d(0.5, 0.0), reversed, -1.0, c), reversed);
+  EXPECT_EQ(slewTangentialVelocity(Vector2d(std::nan(""), 0.0), reversed, dt, c), reversed);
+}
+
 TEST(FilterConfig, InvalidValuesAreNamed)
 {
   VelocityFilterConfig c;
@@ -180,6 +205,9 @@ TEST(FilterConfig, InvalidValuesAreNamed)
   InputShapingConfig s;
   s.min_speed_mps = 0.6;
   EXPECT_NE(validate(s).find("min_speed_mps"), std::string::npos);
+  s = InputShapingConfig();
+  s.max_acceleration_mps2 = -1.0;
+  EXPECT_NE(validate(s).find("max_acceleration_mps2"), std::string::npos);
   EXPECT_EQ(validate(VelocityFilterConfig()), "");
   EXPECT_EQ(validate(InputShapingConfig()), "");
 }
