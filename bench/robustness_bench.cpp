@@ -206,6 +206,7 @@ int main(int argc, char** argv)
     before.prediction.enabled = false;
     before.feedback.kp_horizontal = 2.0;
     before.feedback.kd_horizontal = 2.8;
+    before.input.max_acceleration_mps2 = 0.0;  // the operator's steps, as before the slew limit
     std::vector<double> before_5, before_10;
     int before_failed = 0;
     for (int seed = 1; seed <= seeds; ++seed)
@@ -217,7 +218,7 @@ int main(int argc, char** argv)
       before_10.push_back(r.completed ? r.under_10cm : 0.0);
     }
     std::printf(
-        "%-8s before (no prediction, K_p 2, K_d 2.8), same seeds: under 5 cm p5 %.1f %% median "
+        "%-8s before (no prediction, K_p 2, K_d 2.8, no slew limit), same seeds: under 5 cm p5 %.1f %% median "
         "%.1f %%, under 10 cm p5 %.1f %%, %d failed\n",
         "", 100 * percentile(before_5, 5.0), 100 * percentile(before_5, 50.0),
         100 * percentile(before_10, 5.0), before_failed);
