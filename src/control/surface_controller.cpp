@@ -678,9 +678,13 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
           filterVelocity(operator_velocity_, projection.edges, config_.filter,
                          Eigen::Vector2d(fed.velocity.dot(projection.frame.e2),
                                          fed.velocity.dot(projection.frame.e3)));
-      out.v_filtered = filtered.v_t;
+      // The fence brakes at once; its release comes back at the slew limit.
+      reference_velocity_ = slewFencedVelocity(reference_velocity_, filtered, projection.edges,
+                                               std::min(dt, kMaxStepS), config_.input);
+      out.v_filtered = reference_velocity_;
       out.active_edges = filtered.active_edges;
-      out.v_des = filtered.v_t.x() * projection.frame.e2 + filtered.v_t.y() * projection.frame.e3;
+      out.v_des = reference_velocity_.x() * projection.frame.e2 +
+                  reference_velocity_.y() * projection.frame.e3;
       out.xi_des = projection.xi_des;
       out.on_surface = true;
       if (config_.feedback.curvature_feedforward)
@@ -690,7 +694,10 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
   }
   out.state = state_;
   if (state_ != MissionState::kTeleop)
+  {
     operator_velocity_.setZero();  // tele-operation starts from rest on the surface
+    reference_velocity_.setZero();
+  }
 
   out.disturbance = disturbance_.estimate();
   out.u = stateFeedback(out.xi_des, out.v_des, fed.position, fed.velocity, config_.feedback,

@@ -1,5 +1,6 @@
 #include "surface_teleop/control/velocity_filter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -63,6 +64,26 @@ FilteredVelocity filterVelocity(const Eigen::Vector2d& v_des_t, const std::vecto
   }
   result.v_t = v;
   return result;
+}
+
+Eigen::Vector2d slewFencedVelocity(const Eigen::Vector2d& previous, const FilteredVelocity& fenced,
+                                   const std::vector<EdgeState>& edges, double dt_s,
+                                   const InputShapingConfig& c)
+{
+  Eigen::Vector2d v = slewTangentialVelocity(previous, fenced.v_t, dt_s, c);
+  // Two passes: in a corner, the second edge's correction may undo part of the first's when
+  // their normals are not orthogonal (each pass only removes outward excess).
+  for (int pass = 0; pass < 2; ++pass)
+    for (const EdgeState& edge : edges)
+    {
+      if (std::find(fenced.active_edges.begin(), fenced.active_edges.end(), edge.name) ==
+          fenced.active_edges.end())
+        continue;
+      const double excess = v.dot(edge.outward_t) - fenced.v_t.dot(edge.outward_t);
+      if (excess > 0.0)
+        v -= excess * edge.outward_t;
+    }
+  return v;
 }
 
 }  // namespace control

@@ -839,7 +839,8 @@ TEST_F(MissionTest, GivenSlopedPlaneWhenLandingThenThePathNeverGoesBehindThePlan
   down.v3_mps = -0.5;  // onto the bottom edge
   for (int k = 0; k < 1000; ++k)
     tick(&down);
-  ASSERT_LT((mav.s.position - bottom_edge).norm(), 0.25);  // held by the edge's fence
+  // Held by the edge's fence: within its activation zone, max(d_act, 0.6 s * 0.5 m/s) = 0.3 m.
+  ASSERT_LT((mav.s.position - bottom_edge).norm(), 0.3);
 
   ASSERT_TRUE(controller.requestLanding("test", &reason)) << reason;
   double closest = in_front(mav.s.position);

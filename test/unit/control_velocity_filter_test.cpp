@@ -194,6 +194,33 @@ TEST(InputShaping, GivenAStickReversalThenTheVelocityTurnsAtTheSlewLimit)
   EXPECT_EQ(slewTangentialVelocity(Vector2d(std::nan(""), 0.0), reversed, dt, c), reversed);
 }
 
+TEST(VelocityFilter, GivenTheFenceBrakingThenAtOnceAndGivenItsReleaseThenAtTheSlewLimit)
+{
+  const VelocityFilterConfig c;      // the defaults: cancelled from 0.3 m at 0.5 m/s
+  const InputShapingConfig shaping;  // 0.5 m/s^2
+  const double dt = 0.01;
+  const Vector2d push(0.5, 0.5);  // into the top-right corner
+  // Inside both activation zones: both outward components cancelled, and at once.
+  const std::vector<EdgeState> corner = {rightEdge(0.25), topEdge(0.25)};
+  const FilteredVelocity braked = filterVelocity(push, corner, c);
+  ASSERT_EQ(braked.active_edges.size(), 2u);
+  EXPECT_EQ(slewFencedVelocity(push, braked, corner, dt, shaping), braked.v_t);
+  // Drifted out of the right edge's zone: its outward push comes back at 0.5 m/s^2, not as a
+  // 0.5 m/s step, while the top edge keeps its component cancelled.
+  const std::vector<EdgeState> released = {rightEdge(0.5), topEdge(0.25)};
+  const FilteredVelocity fenced = filterVelocity(push, released, c);
+  ASSERT_EQ(fenced.v_t, Vector2d(0.5, 0.0));
+  Vector2d v = braked.v_t;
+  for (int k = 0; k < 50; ++k)
+    v = slewFencedVelocity(v, fenced, released, dt, shaping);
+  EXPECT_NEAR(v.x(), 0.25, 1e-9);  // half a second at 0.5 m/s^2
+  EXPECT_EQ(v.y(), 0.0);
+  // Never more outward than the fence along an active edge, whatever the previous reference.
+  const Vector2d outward(0.5, 0.5);
+  EXPECT_LE(slewFencedVelocity(outward, braked, corner, dt, shaping).x(), braked.v_t.x());
+  EXPECT_LE(slewFencedVelocity(outward, braked, corner, dt, shaping).y(), braked.v_t.y());
+}
+
 TEST(FilterConfig, InvalidValuesAreNamed)
 {
   VelocityFilterConfig c;

@@ -253,7 +253,8 @@ private:
   FailsafeMonitor failsafe_;
   YawController yaw_;
   DisturbanceObserver disturbance_;
-  Eigen::Vector2d operator_velocity_ = Eigen::Vector2d::Zero();  // slew-limited, (e2, e3)
+  Eigen::Vector2d operator_velocity_ = Eigen::Vector2d::Zero();   // slew-limited, (e2, e3)
+  Eigen::Vector2d reference_velocity_ = Eigen::Vector2d::Zero();  // after the fence
   StatePredictor predictor_;
   Eigen::Vector3d commanded_acceleration_ = Eigen::Vector3d::Zero();
   TransitionCallback on_transition_;

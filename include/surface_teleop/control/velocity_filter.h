@@ -4,6 +4,7 @@
 // along an edge. Pure functions, thread-safe.
 #pragma once
 
+#include "surface_teleop/control/input_shaping.h"
 #include "surface_teleop/control/surface.h"
 
 #include <string>
@@ -50,6 +51,17 @@ struct FilteredVelocity
 FilteredVelocity filterVelocity(const Eigen::Vector2d& v_des_t, const std::vector<EdgeState>& edges,
                                 const VelocityFilterConfig& config,
                                 const Eigen::Vector2d& v_measured_t = Eigen::Vector2d::Zero());
+
+// The reference after the fence (an extension): `previous` moved towards `fenced.v_t` at most
+// max_acceleration_mps2 * dt_s (slewTangentialVelocity), except that along the outward
+// direction of every edge in fenced.active_edges it is never more outward than fenced.v_t. The
+// fence brakes and repels at once; its release is slew-limited. Without it, a MAV pushed into an
+// edge that drifts out of the activation zone got the operator's outward speed back as a step,
+// was cancelled again at the zone's border, and in a corner (two edges) that relay could grow
+// into a limit cycle (doc/benchmarks.md, "robustness").
+Eigen::Vector2d slewFencedVelocity(const Eigen::Vector2d& previous, const FilteredVelocity& fenced,
+                                   const std::vector<EdgeState>& edges, double dt_s,
+                                   const InputShapingConfig& config);
 
 }  // namespace control
 }  // namespace surface_teleop
