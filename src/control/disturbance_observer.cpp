@@ -40,7 +40,8 @@ void DisturbanceObserver::Observer::correct(const Eigen::Vector3d& v,
                                             const Eigen::Vector3d& applied, double w, double clamp,
                                             double dt_s)
 {
-  // Critically damped: gains 2 w and w^2. Above 1 / dt the explicit step would overshoot.
+  // Critically damped: gains 2 w and w^2. Beyond w = 0.5 / dt the explicit step of the 2 w gain
+  // would overshoot (at 100 Hz that is 50 rad/s, beyond the validated 30).
   w = std::min(w, 0.5 / dt_s);
   const Eigen::Vector3d innovation = v - velocity;
   velocity += dt_s * (applied + disturbance + 2.0 * w * innovation);
@@ -74,7 +75,7 @@ void DisturbanceObserver::update(const Eigen::Vector3d& velocity,
                            (commanded_acceleration - applied_acceleration_);
   model_.correct(velocity, applied_acceleration_, config_.bandwidth_radps,
                  config_.max_estimate_mps2, dt_s);
-  combine(nullptr, dt_s);
+  combine(false);
 }
 
 void DisturbanceObserver::updateWithApplied(const Eigen::Vector3d& velocity,
@@ -107,6 +108,7 @@ void DisturbanceObserver::updateWithApplied(const Eigen::Vector3d& velocity,
       measured_.velocity = velocity;
       measured_.disturbance = model_.disturbance - heading * offset_heading_;
     }
+    // Its own clamp is wider: it carries the offset's opposite as well as d.
     measured_.correct(velocity, *measured_acceleration, config_.attitude_bandwidth_radps,
                       2.0 * config_.max_estimate_mps2, dt_s);
     const double k = std::min(1.0, dt_s * config_.bandwidth_radps);
@@ -114,12 +116,12 @@ void DisturbanceObserver::updateWithApplied(const Eigen::Vector3d& velocity,
     offset_heading_ += k * (offset_stage_ - offset_heading_);
     offset_ = heading * offset_heading_;
   }
-  combine(aided ? measured_acceleration : nullptr, dt_s);
+  combine(aided);
 }
 
-void DisturbanceObserver::combine(const Eigen::Vector3d* measured_acceleration, double)
+void DisturbanceObserver::combine(bool aided)
 {
-  aided_ = measured_acceleration != nullptr;
+  aided_ = aided;
   // The vertical axis answers through the thrust (tens of ms, no attitude to measure): the
   // model-based estimate alone there.
   Eigen::Vector3d d = model_.disturbance;

@@ -92,7 +92,7 @@ private:
                  double clamp, double dt_s);
   };
 
-  void combine(const Eigen::Vector3d* measured_acceleration, double dt_s);
+  void combine(bool aided);
 
   DisturbanceObserverConfig config_;
   bool initialised_ = false;
