@@ -38,10 +38,12 @@ public:
     // Per axis, small rotation: about the noise of DJI's attitude estimate (0.2 deg).
     double orientation_noise_rad = 0.003;
     // A constant tilt of the reported orientation about body x and y (an IMU mounted slightly
-    // askew, the autopilot's attitude estimate off the thrust axis: half a degree): the
-    // attitude-aided disturbance observer must not turn it into a steady error.
-    double orientation_bias_roll_rad = 0.0087;
-    double orientation_bias_pitch_rad = -0.0087;
+    // askew, the autopilot's attitude estimate off the thrust axis): the attitude-aided
+    // disturbance observer must not turn it into a steady error. 0 by default: the tf the
+    // stand-in publishes would carry it too, and half a degree moves a pillar seen from 7 m by
+    // 6 cm; the robustness bench draws it up to 1 deg per axis.
+    double orientation_bias_roll_rad = 0.0;
+    double orientation_bias_pitch_rad = 0.0;
     double angular_velocity_noise_rad_s = 0.0;
     double latency_s = 0.05;
     std::uint64_t seed = 6;
