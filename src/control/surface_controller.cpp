@@ -670,8 +670,7 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
     }
     case MissionState::kTeleop:
     {
-      // eqs. (10)-(14) on the shaped input, then projection into I.
-      // The operator's velocity, slew-limited, then eqs. (10)-(14): the fence acts last.
+      // The shaped input, slew-limited, then eqs. (10)-(14) and the projection into I.
       operator_velocity_ = slewTangentialVelocity(operator_velocity_, out.v_operator,
                                                   std::min(dt, kMaxStepS), config_.input);
       const FilteredVelocity filtered =
