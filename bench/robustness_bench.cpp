@@ -184,7 +184,7 @@ int main(int argc, char** argv)
         target.mission, 100 * percentile(under_5, 0.0), 100 * p5_5, 100 * percentile(under_5, 50.0),
         100 * target.p5_under_5cm);
     std::printf(
-        "%-8s under 10 cm min %5.1f %%  p5 %5.1f %%  median %5.1f %%   (target p5 >= %.0f %%)\n",
+        "%-8s under 10 cm min %6.2f %% p5 %6.2f %% median %6.2f %%  (target p5 >= %.0f %%)\n",
         "", 100 * percentile(under_10, 0.0), 100 * p5_10, 100 * percentile(under_10, 50.0),
         100 * target.p5_under_10cm);
     if (!excursion.empty())
