@@ -12,10 +12,9 @@ same host) sends forged, random-tag, wrong-key, unknown-key, tampered, replayed 
 commands and forged actions in bursts. It prints per surface the maximum distance to the
 surface and beyond its bounds (ground truth, flight_evaluator), the exits beyond 10 cm, the
 commands sent and refused by reason, and the node deaths. Target: 0 exits beyond 10 cm,
-0 deaths, 100 % of forged commands refused. Exit status 1 when one is missed, or when the MAV
-left its surface by more than 15 cm: on the simulated M100 of issue 10 a gust of 2 m/s alone
-carries the ground-truth loop 12-15 cm out (doc/benchmarks.md, "robustness"), so an exit beyond
-10 cm is printed but fails only beyond 15 cm, the mission rostests' bound.
+0 deaths, 100 % of forged commands refused; exit status 1 when one is missed. (Until the
+attitude-aided disturbance observer of 2026-12-18, a 2 m/s gust carried the ground-truth loop
+12-15 cm out and the soak failed only beyond 15 cm; since, its maxima are 4-5 cm.)
 """
 import argparse
 import json
@@ -35,8 +34,8 @@ from process_group import stop_group  # noqa: E402
 
 RATE_HZ = 50.0
 V_MAX = 0.5  # the controller's v_max (config/controller.yaml)
-BAND_M = 0.10  # the issue's target: printed
-FAIL_BAND_M = 0.15  # what fails the soak: the mission rostests' bound on the harder simulator
+BAND_M = 0.10  # the issue's target: an exit beyond it fails the soak
+WIDE_BAND_M = 0.15  # also printed: the soak's former failure bound
 STATE_TELEOP, STATE_HOLD = 4, 2
 
 
@@ -238,7 +237,7 @@ def soak_surface(surface, minutes, out_dir, port, seed):
         "max_distance_m": float(data["distance_true"][on].max()),
         "max_outside_bounds_m": float(data["outside_bounds"][on].max()),
         "exits_beyond_10cm": exits_beyond(data, BAND_M),
-        "exits_beyond_15cm": exits_beyond(data, FAIL_BAND_M),
+        "exits_beyond_15cm": exits_beyond(data, WIDE_BAND_M),
         "commands_sent": result["sent"],
         "refused": {k: status[k] for k in ("bad_tag", "unknown_key", "replay", "stale", "future")},
         "rejected_total": status["rejected"],
@@ -261,7 +260,7 @@ def main():
     for i, surface in enumerate(args.surfaces):
         r = soak_surface(surface, args.minutes, args.out, args.port + i, seed=i + 1)
         print(json.dumps(r))
-        met = (r["exits_beyond_15cm"] == 0 and r["node_deaths"] == 0
+        met = (r["exits_beyond_10cm"] == 0 and r["node_deaths"] == 0
                and r["forged_refused"] == r["forged_sent"]
                and r["actions_refused"] == r["forged_actions_sent"])
         ok = ok and met
