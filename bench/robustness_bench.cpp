@@ -184,8 +184,8 @@ int main(int argc, char** argv)
         target.mission, 100 * percentile(under_5, 0.0), 100 * p5_5, 100 * percentile(under_5, 50.0),
         100 * target.p5_under_5cm);
     std::printf(
-        "%-8s under 10 cm min %6.2f %% p5 %6.2f %% median %6.2f %%  (target p5 >= %.0f %%)\n",
-        "", 100 * percentile(under_10, 0.0), 100 * p5_10, 100 * percentile(under_10, 50.0),
+        "%-8s under 10 cm min %6.2f %% p5 %6.2f %% median %6.2f %%  (target p5 >= %.0f %%)\n", "",
+        100 * percentile(under_10, 0.0), 100 * p5_10, 100 * percentile(under_10, 50.0),
         100 * target.p5_under_10cm);
     if (!excursion.empty())
       std::printf(
@@ -218,7 +218,8 @@ int main(int argc, char** argv)
       before_10.push_back(r.completed ? r.under_10cm : 0.0);
     }
     std::printf(
-        "%-8s before (no prediction, K_p 2, K_d 2.8, no slew limit), same seeds: under 5 cm p5 %.1f %% median "
+        "%-8s before (no prediction, K_p 2, K_d 2.8, no slew limit), same seeds: under 5 cm p5 "
+        "%.1f %% median "
         "%.1f %%, under 10 cm p5 %.1f %%, %d failed\n",
         "", 100 * percentile(before_5, 5.0), 100 * percentile(before_5, 50.0),
         100 * percentile(before_10, 5.0), before_failed);

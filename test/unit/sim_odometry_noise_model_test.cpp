@@ -20,6 +20,17 @@ OdometrySample truthAt(double t)
   sample.linear_velocity_body_mps = Eigen::Vector3d(1.0, 0.0, 0.0);
   return sample;
 }
+
+// No latency; the given orientation noise and constant roll / pitch bias.
+OdometryNoiseModel::Config attitudeErrors(double noise_rad, double roll_rad, double pitch_rad)
+{
+  OdometryNoiseModel::Config config;
+  config.latency_s = 0.0;
+  config.orientation_noise_rad = noise_rad;
+  config.orientation_bias_roll_rad = roll_rad;
+  config.orientation_bias_pitch_rad = pitch_rad;
+  return config;
+}
 }  // namespace
 
 TEST(OdometryNoiseModel, SamplesComeOutAfterTheConfiguredLatency)
@@ -72,12 +83,7 @@ TEST(OdometryNoiseModel, PositionAndVelocityNoiseHaveTheConfiguredSpread)
 
 TEST(OdometryNoiseModel, OrientationNoiseRotatesByTheConfiguredAngle)
 {
-  OdometryNoiseModel::Config config;
-  config.latency_s = 0.0;
-  config.orientation_noise_rad = 0.01;
-  config.orientation_bias_roll_rad = 0.0;
-  config.orientation_bias_pitch_rad = 0.0;
-  OdometryNoiseModel model(config);
+  OdometryNoiseModel model(attitudeErrors(0.01, 0.0, 0.0));
   double angle_sq = 0.0;
   const int samples = 20000;
   for (int k = 0; k < samples; ++k)
@@ -93,12 +99,7 @@ TEST(OdometryNoiseModel, OrientationNoiseRotatesByTheConfiguredAngle)
 
 TEST(OdometryNoiseModel, OrientationBiasTiltsTheReportedThrustAxisByTheConfiguredAngles)
 {
-  OdometryNoiseModel::Config config;
-  config.latency_s = 0.0;
-  config.orientation_noise_rad = 0.0;
-  config.orientation_bias_roll_rad = 0.01;
-  config.orientation_bias_pitch_rad = -0.02;
-  OdometryNoiseModel model(config);
+  OdometryNoiseModel model(attitudeErrors(0.0, 0.01, -0.02));
   OdometrySample truth = truthAt(0.0);
   truth.orientation = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ());  // yawed: a body tilt
   model.push(truth, 0.0);
@@ -116,12 +117,8 @@ TEST(OdometryNoiseModel, AnAttitudeErrorDoesNotTurnTheVelocityInMap)
 {
   // A state estimator's velocity comes from its positions: with its attitude off by a bias, it
   // still reports the true map velocity, expressed in its own body frame.
-  OdometryNoiseModel::Config config;
-  config.latency_s = 0.0;
+  OdometryNoiseModel::Config config = attitudeErrors(0.01, 0.05, 0.03);
   config.velocity_noise_mps = 0.0;
-  config.orientation_noise_rad = 0.01;
-  config.orientation_bias_roll_rad = 0.05;
-  config.orientation_bias_pitch_rad = 0.03;
   OdometryNoiseModel model(config);
   for (int k = 0; k < 100; ++k)
   {
