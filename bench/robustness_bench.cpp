@@ -1,10 +1,12 @@
-// scripts/run bench robustness [seeds]: each of the paper's three missions flown in-process
-// (robustness::flyMission: the sim core, the ground-truth localization's noise and latency, the
-// controller core and the scripted operator's script) over `seeds` draws of the vehicle
-// (default 20), on ground-truth localization. Prints the parameter ranges, then per mission the
-// distribution (min, p5, median) of the share of time under 5 cm and 10 cm from the surface
-// and the max excursion, against the targets of issue 10: p5 >= 90 % under 5 cm and 100 %
-// under 10 cm on the cylinder and the plane, >= 85 % under 5 cm on the tunnel.
+// scripts/run bench robustness [seeds [first_seed]]: each of the paper's three missions flown
+// in-process (robustness::flyMission: the sim core, the ground-truth localization's noise and
+// latency, the controller core and the scripted operator's script) over `seeds` draws of the
+// vehicle (default 20, seeds 1-20; `first_seed` 21 draws others), on ground-truth localization.
+// Prints the parameter ranges, then per mission the distribution (min, p5, median) of the share of
+// time under 5 cm and 10 cm from the surface and the max excursion, against the targets of issue
+// 10: p5 >= 90 % under 5 cm and 100 % under 10 cm on the cylinder and the plane, >= 85 % under 5 cm
+// on the tunnel. Beside it, the same seeds without the response identification and with the
+// controller of before the latency compensation.
 #include "surface_teleop/robustness/closed_loop_mission.h"
 
 #include <algorithm>
@@ -89,6 +91,12 @@ robustness::MissionSetup setupFor(const Draw& d, std::uint64_t seed,
   return setup;
 }
 
+int beyond(const std::vector<double>& values, double limit)
+{
+  return static_cast<int>(
+      std::count_if(values.begin(), values.end(), [limit](double v) { return v > limit; }));
+}
+
 // numpy's default percentile (linear interpolation between order statistics).
 double percentile(std::vector<double> v, double p)
 {
@@ -103,14 +111,18 @@ double percentile(std::vector<double> v, double p)
 int main(int argc, char** argv)
 {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 20;
-  if (seeds < 1)
+  // Seeds first_seed .. first_seed + seeds - 1: 1 by default, another range for held-out draws.
+  const int first_seed = argc > 2 ? std::atoi(argv[2]) : 1;
+  if (seeds < 1 || first_seed < 1 || argc > 3)
   {
-    std::fprintf(stderr, "usage: bench_robustness [seeds >= 1]\n");
+    std::fprintf(stderr, "usage: bench_robustness [seeds >= 1 (20)] [first seed >= 1 (1)]\n");
     return 2;
   }
+  const int last_seed = first_seed + seeds - 1;
   const double nominal_mass_kg = sim::QuadrotorModel::Config().mass_kg;
-  std::printf("robustness bench: %d seeds per mission, ground-truth localization, in-process\n",
-              seeds);
+  std::printf(
+      "robustness bench: %d seeds per mission (%d-%d), ground-truth localization, in-process\n",
+      seeds, first_seed, last_seed);
   std::printf(
       "  mass %.2f kg +-%.0f %%; roll and pitch time constants %.2f-%.2f s each "
       "(the controller's model: %.2f s); command latency %.0f-%.0f ms (the controller's: %.0f "
@@ -145,7 +157,7 @@ int main(int argc, char** argv)
     int failed = 0;
     double sim_s = 0.0;
     const auto start = std::chrono::steady_clock::now();
-    for (int seed = 1; seed <= seeds; ++seed)
+    for (int seed = first_seed; seed <= last_seed; ++seed)
     {
       const Draw d = drawVehicle(seed, nominal_mass_kg);
       const robustness::MissionResult r =
@@ -189,8 +201,10 @@ int main(int argc, char** argv)
         100 * target.p5_under_10cm);
     if (!excursion.empty())
       std::printf(
-          "%-8s max excursion over the %zu completed flights: median %.1f cm, worst %.1f cm", "",
-          excursion.size(), 100 * percentile(excursion, 50.0), 100 * percentile(excursion, 100.0));
+          "%-8s max excursion over the %zu completed flights: median %.1f cm, worst %.1f cm, "
+          "%d beyond 10 cm",
+          "", excursion.size(), 100 * percentile(excursion, 50.0),
+          100 * percentile(excursion, 100.0), beyond(excursion, 0.10));
     if (!overshoot.empty() && std::string(target.mission) == "tunnel")
       std::printf("; transition overshoot median %.1f cm, worst %.1f cm",
                   100 * percentile(overshoot, 50.0), 100 * percentile(overshoot, 100.0));
@@ -209,7 +223,7 @@ int main(int argc, char** argv)
     before.input.max_acceleration_mps2 = 0.0;  // the operator's steps, as before the slew limit
     std::vector<double> before_5, before_10;
     int before_failed = 0;
-    for (int seed = 1; seed <= seeds; ++seed)
+    for (int seed = first_seed; seed <= last_seed; ++seed)
     {
       const robustness::MissionResult r = robustness::flyMission(
           scenario, surface, setupFor(drawVehicle(seed, nominal_mass_kg), seed, before));
@@ -217,6 +231,26 @@ int main(int argc, char** argv)
       before_5.push_back(r.completed ? r.under_5cm : 0.0);
       before_10.push_back(r.completed ? r.under_10cm : 0.0);
     }
+    // The same seeds with the controller's configured response (no identification) and the
+    // attitude-aided observer at its former 10 rad/s: what the identification is worth.
+    control::ControllerConfig configured;
+    configured.prediction.identification.enabled = false;
+    configured.disturbance.attitude_bandwidth_radps = 10.0;
+    std::vector<double> configured_10, configured_max;
+    for (int seed = first_seed; seed <= last_seed; ++seed)
+    {
+      const robustness::MissionResult r = robustness::flyMission(
+          scenario, surface, setupFor(drawVehicle(seed, nominal_mass_kg), seed, configured));
+      configured_10.push_back(r.completed ? r.under_10cm : 0.0);
+      if (r.completed)
+        configured_max.push_back(r.max_distance_m);
+    }
+    std::printf(
+        "%-8s without the response identification (observer at 10 rad/s), same seeds: under "
+        "10 cm p5 %.2f %%, worst %.1f cm, %d beyond 10 cm\n",
+        "", 100 * percentile(configured_10, 5.0),
+        configured_max.empty() ? 0.0 : 100 * percentile(configured_max, 100.0),
+        beyond(configured_max, 0.10));
     std::printf(
         "%-8s before (no prediction, K_p 2, K_d 2.8, no slew limit), same seeds: under 5 cm p5 "
         "%.1f %% median "

@@ -12,6 +12,7 @@ surface_teleop_core_library(control SOURCES
   src/control/failsafe_monitor.cpp
   src/control/disturbance_observer.cpp
   src/control/state_predictor.cpp
+  src/control/response_identifier.cpp
   src/control/surface_controller.cpp)
 
 surface_teleop_unit_test(control_surfaces_test SOURCES test/unit/control_surfaces_test.cpp
@@ -26,6 +27,9 @@ surface_teleop_unit_test(control_disturbance_observer_test
                          LIBS surface_teleop_control)
 surface_teleop_unit_test(control_state_predictor_test
                          SOURCES test/unit/control_state_predictor_test.cpp
+                         LIBS surface_teleop_control)
+surface_teleop_unit_test(control_response_identifier_test
+                         SOURCES test/unit/control_response_identifier_test.cpp
                          LIBS surface_teleop_control)
 surface_teleop_unit_test(control_mission_test SOURCES test/unit/control_mission_test.cpp
                          LIBS surface_teleop_control)

@@ -55,7 +55,7 @@ disturbance:                 # disturbance observer (extension: wind, drag, imba
   bandwidth_radps: 2.0
   max_estimate_mps2: 2.5
   actuator_time_constant_s: 0.2  # the autopilot's attitude response (only with prediction off)
-  attitude_bandwidth_radps: 10.0  # the measured-attitude observer (0: off; needs prediction on)
+  attitude_bandwidth_radps: 15.0  # the measured-attitude observer (0: off; needs prediction on)
 
 prediction:                  # latency compensation (extension): eq. (16) on the predicted state
   enabled: true
@@ -66,6 +66,18 @@ prediction:                  # latency compensation (extension): eq. (16) on the
   attitude_time_constant_s: 0.24 # second-order roll/pitch response: mean delay ...
   attitude_damping_ratio: 0.7    # ... and damping (w_n = 2 zeta / tau)
   vertical_time_constant_s: 0.05 # thrust response, first order
+  identification:              # learn the two above from the measured attitude (extension)
+    enabled: true
+    window_s: 20.0               # exponential window of the candidates' errors
+    min_excitation_mps2: 0.05    # commanded acceleration std over it before the answer is used
+    min_time_s: 5.0              # commanded flight learnt before the answer is used
+    min_fit: 0.5                 # share of the measured tilt's variance the answer must explain
+    min_time_constant_s: 0.08    # candidate grid: time constants ...
+    max_time_constant_s: 0.60
+    time_constant_step_s: 0.02
+    min_delay_s: 0.0             # ... and total delays (localization + command latency)
+    max_delay_s: 0.30
+    delay_step_s: 0.01
 
 anticipation:                # tunnel plane transitions (extension; 0 m: the paper's switch)
   tunnel_junction_radius_m: 0.2

@@ -70,3 +70,7 @@ bool failsafe_battery_low    # below failsafe/battery_warn_percent
 bool failsafe_battery_critical  # below failsafe/battery_land_percent
 float64 failsafe_land_in_s   # time left before a pending failsafe landing (s); -1: none pending
 float64 battery_percent      # state of charge (0-100 %); NaN: no /dji_sdk/battery_state heard
+bool response_identified     # the autopilot's response is identified (prediction/identification)
+float64 attitude_time_constant  # roll/pitch response time constant in use (s): identified or configured
+float64 command_latency      # command latency in use (s): identified or configured
+float64 localization_latency # localization latency in use (s): measured or configured

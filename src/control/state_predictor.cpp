@@ -35,12 +35,45 @@ std::string validate(const StatePredictorConfig& c)
   in("attitude_time_constant_s", c.attitude_time_constant_s, 0.02, 1.0);
   in("attitude_damping_ratio", c.attitude_damping_ratio, 0.3, 2.0);
   in("vertical_time_constant_s", c.vertical_time_constant_s, 0.0, 1.0);
+  if (out.tellp() == 0)
+  {
+    const std::string why = validate(c.identification);
+    if (!why.empty())
+      out << "identification/" << why;
+  }
   return out.str();
 }
 
 StatePredictor::StatePredictor(const StatePredictorConfig& config)
-  : config_(config), localization_latency_s_(config.localization_latency_s)
+  : config_(config),
+    localization_latency_s_(config.localization_latency_s),
+    time_constant_s_(config.attitude_time_constant_s),
+    command_latency_s_(config.command_latency_s),
+    identifier_(config.identification, config.attitude_damping_ratio)
 {
+}
+
+namespace
+{
+// A horizontal map vector in the heading frame of `yaw_rad` (x forward, y left): the frame of
+// the autopilot's pitch and roll responses.
+Eigen::Vector2d toHeading(const Eigen::Vector2d& map, double yaw_rad)
+{
+  const double c = std::cos(yaw_rad);
+  const double s = std::sin(yaw_rad);
+  return Eigen::Vector2d(c * map.x() + s * map.y(), -s * map.x() + c * map.y());
+}
+}  // namespace
+
+void StatePredictor::measuredAcceleration(const Eigen::Vector2d& acceleration, double yaw_rad)
+{
+  identifier_.measured(stamp_s_, toHeading(acceleration, yaw_rad));
+  if (!identifier_.ready())
+    return;
+  // One response for both axes (the model runs in map): the mean of the pitch and roll ones.
+  time_constant_s_ = 0.5 * (identifier_.timeConstant(0) + identifier_.timeConstant(1));
+  const double delay = 0.5 * (identifier_.delay(0) + identifier_.delay(1));
+  command_latency_s_ = std::clamp(delay - localization_latency_s_, 0.0, 0.5);
 }
 
 void StatePredictor::observeLatency(double latency_s)
@@ -63,12 +96,12 @@ void StatePredictor::reset()
   applied_.setZero();
   yaw_rate_radps_ = 0.0;
   started_ = false;
+  identifier_.pause();  // the vehicle stays the same: what was learnt is kept
 }
 
 double StatePredictor::horizon() const
 {
-  return config_.enabled ? localization_latency_s_ + config_.command_latency_s + config_.lookahead_s
-                         : 0.0;
+  return config_.enabled ? localization_latency_s_ + command_latency_s_ + config_.lookahead_s : 0.0;
 }
 
 Eigen::Vector3d StatePredictor::inputAt(double t_s) const
@@ -87,7 +120,7 @@ Eigen::Vector3d StatePredictor::inputAt(double t_s) const
 void StatePredictor::step(const Eigen::Vector3d& input, double dt_s, Model* m) const
 {
   const double zeta = config_.attitude_damping_ratio;
-  const double w = 2.0 * zeta / config_.attitude_time_constant_s;
+  const double w = 2.0 * zeta / time_constant_s_;
   for (int axis = 0; axis < 2; ++axis)
   {
     m->jerk[axis] +=
@@ -124,13 +157,15 @@ double StatePredictor::predictYaw(double yaw_rad) const
 {
   if (!config_.enabled)
     return yaw_rad;
-  return yaw_rad + yaw_rate_radps_ * (horizon() + config_.attitude_time_constant_s);
+  return yaw_rad + yaw_rate_radps_ * (horizon() + time_constant_s_);
 }
 
-void StatePredictor::commanded(const Eigen::Vector3d& acceleration, double yaw_rate_radps)
+void StatePredictor::commanded(const Eigen::Vector3d& acceleration, double yaw_rate_radps,
+                               double acting_yaw_rad)
 {
   yaw_rate_radps_ = yaw_rate_radps;
-  const double effective = stamp_s_ + localization_latency_s_ + config_.command_latency_s;
+  const double effective = stamp_s_ + localization_latency_s_ + command_latency_s_;
+  identifier_.commanded(stamp_s_, toHeading(acceleration.head<2>(), acting_yaw_rad));
   // A repeated stamp replaces its own command rather than queueing a second one.
   while (!commands_.empty() && commands_.back().effective_s >= effective - 1e-9)
     commands_.pop_back();

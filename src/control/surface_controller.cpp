@@ -566,6 +566,8 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
           (config_.feedback.gravity_mps2 + applied.z()) / axis.z() * axis.head<2>();
     disturbance_.updateWithApplied(state.velocity, applied, dt, upright ? &measured : nullptr,
                                    state.yaw_rad);
+    if (upright)
+      predictor_.measuredAcceleration(measured.head<2>(), state.yaw_rad);
   }
   else
     disturbance_.update(state.velocity, commanded_acceleration_, dt);
@@ -713,7 +715,7 @@ ControlOutput SurfaceController::update(const VehicleState& state, double dt_s)
   const double acting_yaw = predictor_.predictYaw(state.yaw_rad);
   out.attitude = toAttitudeThrust(out.u, acting_yaw, config_.feedback);
   commanded_acceleration_ = accelerationOf(out.attitude, acting_yaw, config_.feedback);
-  predictor_.commanded(commanded_acceleration_, out.yaw_rate_cmd_radps);
+  predictor_.commanded(commanded_acceleration_, out.yaw_rate_cmd_radps, acting_yaw);
   out.send_setpoint = true;
   return out;
 }

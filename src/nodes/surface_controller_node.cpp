@@ -117,6 +117,26 @@ private:
                                      " must be positive");
   }
 
+  // The autopilot response in use, logged when the identification first answers and when it
+  // moves by 20 ms or more from what was logged.
+  void logIdentifiedResponse()
+  {
+    const control::StatePredictor& p = controller_->predictor();
+    if (!p.identifier().ready())
+      return;
+    if (logged_response_ && std::abs(p.attitudeTimeConstant() - logged_time_constant_s_) < 0.02 &&
+        std::abs(p.commandLatency() - logged_command_latency_s_) < 0.02)
+      return;
+    logged_response_ = true;
+    logged_time_constant_s_ = p.attitudeTimeConstant();
+    logged_command_latency_s_ = p.commandLatency();
+    ROS_INFO(
+        "surface_controller: autopilot response identified: attitude time constant %.2f s "
+        "(pitch %.2f, roll %.2f), command latency %.3f s (localization %.3f s)",
+        p.attitudeTimeConstant(), p.identifier().timeConstant(0), p.identifier().timeConstant(1),
+        p.commandLatency(), p.localizationLatency());
+  }
+
   void onOdometry(const nav_msgs::Odometry& msg)
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -142,6 +162,7 @@ private:
       setpoint_pub_.publish(ros_glue::toSetpoint(output_, now));
     status_pub_.publish(
         withLinkCounts(ros_glue::toStatus(output_, *controller_, true, now, frame_id_)));
+    logIdentifiedResponse();
     if ((now - last_markers_).toSec() >= 1.0 / marker_rate_hz_)
     {
       marker_pub_.publish(
@@ -527,6 +548,9 @@ private:
   control::ControlOutput output_;
   control::VehicleState last_state_;
   bool has_state_ = false;
+  bool logged_response_ = false;
+  double logged_time_constant_s_ = 0.0;
+  double logged_command_latency_s_ = 0.0;
   ros::Time last_odometry_time_;
   ros::Time last_markers_;
 

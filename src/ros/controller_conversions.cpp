@@ -146,6 +146,21 @@ control::ControllerConfig readControllerConfig(const ParamReader& p)
   p.read("prediction/attitude_time_constant_s", &c.prediction.attitude_time_constant_s);
   p.read("prediction/attitude_damping_ratio", &c.prediction.attitude_damping_ratio);
   p.read("prediction/vertical_time_constant_s", &c.prediction.vertical_time_constant_s);
+  p.read("prediction/identification/enabled", &c.prediction.identification.enabled);
+  p.read("prediction/identification/window_s", &c.prediction.identification.window_s);
+  p.read("prediction/identification/min_excitation_mps2",
+         &c.prediction.identification.min_excitation_mps2);
+  p.read("prediction/identification/min_time_s", &c.prediction.identification.min_time_s);
+  p.read("prediction/identification/min_fit", &c.prediction.identification.min_fit);
+  p.read("prediction/identification/min_time_constant_s",
+         &c.prediction.identification.min_time_constant_s);
+  p.read("prediction/identification/max_time_constant_s",
+         &c.prediction.identification.max_time_constant_s);
+  p.read("prediction/identification/time_constant_step_s",
+         &c.prediction.identification.time_constant_step_s);
+  p.read("prediction/identification/min_delay_s", &c.prediction.identification.min_delay_s);
+  p.read("prediction/identification/max_delay_s", &c.prediction.identification.max_delay_s);
+  p.read("prediction/identification/delay_step_s", &c.prediction.identification.delay_step_s);
   p.read("anticipation/tunnel_junction_radius_m", &c.anticipation.tunnel_junction_radius_m);
   p.read("anticipation/lookahead_s", &c.anticipation.anticipation_s);
   p.read("anticipation/tunnel_switch_hysteresis_m", &c.anticipation.tunnel_switch_hysteresis_m);
@@ -332,6 +347,11 @@ ControllerStatus toStatus(const control::ControlOutput& o, const control::Surfac
   s.failsafe_battery_critical = f.battery_critical;
   s.failsafe_land_in_s = f.land_in_s;
   s.battery_percent = f.battery_percent;
+  const control::StatePredictor& prediction = c.predictor();
+  s.response_identified = prediction.identifier().ready();
+  s.attitude_time_constant = prediction.attitudeTimeConstant();
+  s.command_latency = prediction.commandLatency();
+  s.localization_latency = prediction.localizationLatency();
   return s;
 }
 

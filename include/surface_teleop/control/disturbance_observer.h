@@ -40,7 +40,7 @@ struct DisturbanceObserverConfig
   double actuator_time_constant_s = 0.2;  // the autopilot's attitude response (M100: ~0.2 s)
   // The measured-attitude observer's bandwidth (0: no attitude aiding, the model-based observer
   // alone). Must exceed bandwidth_radps.
-  double attitude_bandwidth_radps = 10.0;
+  double attitude_bandwidth_radps = 15.0;
 };
 
 std::string validate(const DisturbanceObserverConfig& config);

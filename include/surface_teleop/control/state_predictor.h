@@ -12,6 +12,8 @@
 // Not thread-safe: one instance per control loop.
 #pragma once
 
+#include "surface_teleop/control/response_identifier.h"
+
 #include <Eigen/Core>
 
 #include <deque>
@@ -43,6 +45,9 @@ struct StatePredictorConfig
   double attitude_time_constant_s = 0.24;
   double attitude_damping_ratio = 0.7;
   double vertical_time_constant_s = 0.05;
+  // Online identification of attitude_time_constant_s and command_latency_s from the measured
+  // attitude (response_identifier.h); the configured values hold until it is ready.
+  ResponseIdentifierConfig identification;
 };
 
 std::string validate(const StatePredictorConfig& config);
@@ -78,8 +83,29 @@ public:
   double predictYaw(double yaw_rad) const;
 
   // The acceleration (map, m/s^2) and yaw rate (rad/s) commanded at the step of the last
-  // advance() stamp.
-  void commanded(const Eigen::Vector3d& acceleration, double yaw_rate_radps);
+  // advance() stamp, and the heading the attitude was sent for (the response identification
+  // learns the pitch and roll responses in its frame).
+  void commanded(const Eigen::Vector3d& acceleration, double yaw_rate_radps,
+                 double acting_yaw_rad = 0.0);
+
+  // The horizontal acceleration of the attitude measured at the last advance() stamp (map,
+  // m/s^2) and the measured heading: what the response identification learns from.
+  void measuredAcceleration(const Eigen::Vector2d& acceleration, double yaw_rad);
+
+  // The attitude time constant and command latency in use (s): identified once the
+  // identification is ready, else configured.
+  double attitudeTimeConstant() const
+  {
+    return time_constant_s_;
+  }
+  double commandLatency() const
+  {
+    return command_latency_s_;
+  }
+  const ResponseIdentifier& identifier() const
+  {
+    return identifier_;
+  }
 
   // One pose's latency (its arrival minus its stamp, s); used with measure_localization_latency.
   // Non-finite or negative samples (clocks of different hosts) are ignored.
@@ -111,6 +137,9 @@ private:
 
   StatePredictorConfig config_;
   double localization_latency_s_;
+  double time_constant_s_;
+  double command_latency_s_;
+  ResponseIdentifier identifier_;
   std::deque<double> latency_samples_;
   std::deque<Command> commands_;
   Model model_;

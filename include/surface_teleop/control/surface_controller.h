@@ -207,6 +207,11 @@ public:
   {
     return failsafe_.status();
   }
+  // The latency compensation: the latencies and the attitude response in use.
+  const StatePredictor& predictor() const
+  {
+    return predictor_;
+  }
   // A time of the node's clock on the controller's (odometry's) clock.
   double controlTime(double received_s) const
   {

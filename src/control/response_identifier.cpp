@@ -1,0 +1,228 @@
+#include "surface_teleop/control/response_identifier.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace surface_teleop
+{
+namespace control
+{
+namespace
+{
+// The state predictor's integration step: the candidates are its model, discretised alike.
+constexpr double kModelStepS = 0.0025;
+// After a run starts, the candidates' states (started at the measured acceleration) need this
+// long beyond the largest delay to forget their start before their errors count.
+constexpr double kSettleS = 1.0;
+// A gap between poses longer than this restarts the run (the candidates' states are stale).
+constexpr double kMaxGapS = 0.5;
+
+std::vector<double> grid(double lo, double hi, double step)
+{
+  std::vector<double> values;
+  const int n = static_cast<int>(std::floor((hi - lo) / step + 1e-6));
+  for (int i = 0; i <= n; ++i)
+    values.push_back(lo + i * step);
+  return values;
+}
+}  // namespace
+
+std::string validate(const ResponseIdentifierConfig& c)
+{
+  std::ostringstream out;
+  const auto in = [&out](const char* name, double v, double lo, double hi)
+  {
+    if (out.tellp() == 0 && !(v >= lo && v <= hi))
+      out << name << " must be in [" << lo << ", " << hi << "] (got " << v << ")";
+  };
+  in("window_s", c.window_s, 1.0, 600.0);
+  in("min_excitation_mps2", c.min_excitation_mps2, 0.0, 10.0);
+  in("min_time_s", c.min_time_s, 0.0, 600.0);
+  in("min_fit", c.min_fit, 0.0, 1.0);
+  in("min_time_constant_s", c.min_time_constant_s, 0.02, 1.0);
+  in("max_time_constant_s", c.max_time_constant_s, c.min_time_constant_s, 1.0);
+  in("time_constant_step_s", c.time_constant_step_s, 0.005, 1.0);
+  in("min_delay_s", c.min_delay_s, 0.0, 1.0);
+  in("max_delay_s", c.max_delay_s, c.min_delay_s, 1.0);
+  in("delay_step_s", c.delay_step_s, 0.0025, 1.0);
+  if (out.tellp() == 0)
+  {
+    const double n =
+        (std::floor((c.max_time_constant_s - c.min_time_constant_s) / c.time_constant_step_s +
+                    1e-6) +
+         1) *
+        (std::floor((c.max_delay_s - c.min_delay_s) / c.delay_step_s + 1e-6) + 1);
+    if (n > 4000)
+      out << "the candidate grid has " << n
+          << " models (at most 4000: widen time_constant_step_s or delay_step_s)";
+  }
+  return out.str();
+}
+
+ResponseIdentifier::ResponseIdentifier(const ResponseIdentifierConfig& config, double damping_ratio)
+  : config_(config),
+    damping_ratio_(damping_ratio),
+    time_constants_(
+        grid(config.min_time_constant_s, config.max_time_constant_s, config.time_constant_step_s)),
+    delays_(grid(config.min_delay_s, config.max_delay_s, config.delay_step_s)),
+    candidates_(time_constants_.size() * delays_.size())
+{
+}
+
+void ResponseIdentifier::pause()
+{
+  commands_.clear();
+  running_ = false;
+}
+
+void ResponseIdentifier::startRun(double stamp_s, const Eigen::Vector2d& acceleration)
+{
+  run_start_s_ = stamp_s;
+  run_input_ = acceleration;
+  for (Candidate& c : candidates_)
+  {
+    c.acceleration = acceleration;
+    c.jerk.setZero();
+  }
+  running_ = true;
+}
+
+void ResponseIdentifier::commanded(double stamp_s, const Eigen::Vector2d& acceleration)
+{
+  if (!config_.enabled || !acceleration.allFinite())
+    return;
+  while (!commands_.empty() && commands_.back().stamp_s >= stamp_s - 1e-9)
+    commands_.pop_back();  // a repeated stamp replaces its own command
+  commands_.push_back(Command{stamp_s, acceleration});
+}
+
+Eigen::Vector2d ResponseIdentifier::inputAt(double t_s) const
+{
+  Eigen::Vector2d input = run_input_;
+  for (const Command& c : commands_)
+  {
+    if (c.stamp_s > t_s + 1e-9)
+      break;
+    input = c.acceleration;
+  }
+  return input;
+}
+
+void ResponseIdentifier::measured(double stamp_s, const Eigen::Vector2d& acceleration)
+{
+  if (!config_.enabled || !acceleration.allFinite() || !std::isfinite(stamp_s))
+    return;
+  const double previous = stamp_s_;
+  const bool had_stamp = has_stamp_;
+  has_stamp_ = true;
+  stamp_s_ = std::max(stamp_s_, stamp_s);
+  if (commands_.empty())
+  {
+    running_ = false;
+    return;
+  }
+  if (!running_ || !had_stamp || stamp_s - previous > kMaxGapS)
+  {
+    startRun(stamp_s, acceleration);
+    return;
+  }
+  const double dt = stamp_s - previous;
+  if (dt <= 0.0)
+    return;
+
+  const double zeta = damping_ratio_;
+  for (std::size_t j = 0; j < delays_.size(); ++j)
+  {
+    Candidate* row = &candidates_[j * time_constants_.size()];
+    for (double t = previous; t < stamp_s - 1e-9;)
+    {
+      const double h = std::min(kModelStepS, stamp_s - t);
+      const Eigen::Vector2d input = inputAt(t - delays_[j]);
+      for (std::size_t i = 0; i < time_constants_.size(); ++i)
+      {
+        const double w = 2.0 * zeta / time_constants_[i];
+        Candidate& c = row[i];
+        c.jerk += h * (w * w * (input - c.acceleration) - 2.0 * zeta * w * c.jerk);
+        c.acceleration += h * c.jerk;
+      }
+      t += h;
+    }
+  }
+  // Keep the commands any candidate may still act on.
+  const double oldest = stamp_s - delays_.back();
+  while (commands_.size() > 1 && commands_[1].stamp_s <= oldest + 1e-9)
+  {
+    run_input_ = commands_.front().acceleration;
+    commands_.pop_front();
+  }
+
+  if (stamp_s - run_start_s_ < delays_.back() + kSettleS)
+    return;
+  // Exponential window, uniform while it is shorter than window_s.
+  learned_s_ += dt;
+  const double alpha = dt / std::min(config_.window_s, learned_s_);
+  const Eigen::Vector2d command = inputAt(stamp_s);
+  command_mean_ += alpha * (command - command_mean_);
+  command_mean_square_ += alpha * (command.cwiseAbs2() - command_mean_square_);
+  measured_mean_ += alpha * (acceleration - measured_mean_);
+  measured_mean_square_ += alpha * (acceleration.cwiseAbs2() - measured_mean_square_);
+  for (Candidate& c : candidates_)
+  {
+    const Eigen::Vector2d e = acceleration - c.acceleration;
+    c.mean_error += alpha * (e - c.mean_error);
+    c.mean_square_error += alpha * (e.cwiseAbs2() - c.mean_square_error);
+  }
+  selectBest();
+}
+
+void ResponseIdentifier::selectBest()
+{
+  for (int axis = 0; axis < 2; ++axis)
+  {
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < candidates_.size(); ++k)
+    {
+      const Candidate& c = candidates_[k];
+      const double cost = c.mean_square_error[axis] - c.mean_error[axis] * c.mean_error[axis];
+      if (cost < best_cost)
+      {
+        best_cost = cost;
+        best_[axis] = k;
+      }
+    }
+    best_cost_[axis] = best_cost;
+  }
+}
+
+double ResponseIdentifier::excitation() const
+{
+  return std::sqrt(std::max(0.0, (command_mean_square_ - command_mean_.cwiseAbs2()).sum()));
+}
+
+double ResponseIdentifier::fit(int axis) const
+{
+  const double variance = measured_mean_square_[axis] - measured_mean_[axis] * measured_mean_[axis];
+  return variance > 1e-12 ? 1.0 - best_cost_[axis] / variance : 0.0;
+}
+
+bool ResponseIdentifier::ready() const
+{
+  return config_.enabled && learned_s_ >= config_.min_time_s &&
+         excitation() >= config_.min_excitation_mps2 && fit(0) >= config_.min_fit &&
+         fit(1) >= config_.min_fit;
+}
+
+double ResponseIdentifier::timeConstant(int axis) const
+{
+  return time_constants_[best_[axis] % time_constants_.size()];
+}
+
+double ResponseIdentifier::delay(int axis) const
+{
+  return delays_[best_[axis] / time_constants_.size()];
+}
+
+}  // namespace control
+}  // namespace surface_teleop
