@@ -1,5 +1,7 @@
 // Time of one controller step (projection, edge filter, feedback, yaw, attitude) per surface
-// type. Target (issue 2): under 5 microseconds per step on the NUC-class machine.
+// type, with the measured attitude (the attitude-aided observer and the response
+// identification run), and once without the identification. Target (issue 2): under 5
+// microseconds per step on the NUC-class machine; the identification alone is well above it.
 #include "surface_teleop/control/surface_controller.h"
 
 #include <benchmark/benchmark.h>
@@ -40,9 +42,13 @@ SurfaceSpec spec(SurfaceType type)
   return s;
 }
 
-void controllerStep(benchmark::State& bench, SurfaceType type)
+// With `identify` false the controller's response identification is off (the measured attitude
+// still feeds the attitude-aided observer): its cost is the difference.
+void controllerStep(benchmark::State& bench, SurfaceType type, bool identify)
 {
-  SurfaceController controller;
+  ControllerConfig config;
+  config.prediction.identification.enabled = identify;
+  SurfaceController controller(config);
   controller.setSurface(spec(type), nullptr);
   VehicleState state;
   state.position = Eigen::Vector3d(4.6, 0.3, 3.1);
@@ -70,6 +76,10 @@ void controllerStep(benchmark::State& bench, SurfaceType type)
     controller.onOperatorCommand(command, state.stamp_s, nullptr);
     const ControlOutput out = controller.update(state, 0.01);
     state.position += 1e-4 * Eigen::Vector3d(std::sin(state.stamp_s), 0.0, 0.0);
+    // A measured attitude that moves, so the attitude-aided observer and the identification run.
+    state.thrust_axis =
+        Eigen::Vector3d(0.02 * std::sin(state.stamp_s), 0.02 * std::cos(state.stamp_s), 1.0)
+            .normalized();
     state.stamp_s += 0.01;
     sum += out.attitude.thrust_percent;
     benchmark::DoNotOptimize(sum);
@@ -81,8 +91,12 @@ void controllerStep(benchmark::State& bench, SurfaceType type)
 
 }  // namespace
 
-BENCHMARK_CAPTURE(controllerStep, cylinder, SurfaceType::kCylinder)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(controllerStep, plane, SurfaceType::kPlane)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(controllerStep, tunnel, SurfaceType::kTunnel)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(controllerStep, cylinder, SurfaceType::kCylinder, true)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(controllerStep, plane, SurfaceType::kPlane, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(controllerStep, tunnel, SurfaceType::kTunnel, true)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(controllerStep, cylinder_without_identification, SurfaceType::kCylinder, false)
+    ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

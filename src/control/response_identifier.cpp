@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <sstream>
 
@@ -67,8 +68,18 @@ ResponseIdentifier::ResponseIdentifier(const ResponseIdentifierConfig& config, d
     time_constants_(
         grid(config.min_time_constant_s, config.max_time_constant_s, config.time_constant_step_s)),
     delays_(grid(config.min_delay_s, config.max_delay_s, config.delay_step_s)),
-    candidates_(time_constants_.size() * delays_.size())
+    candidates_(time_constants_.size() * delays_.size()),
+    ax_(candidates_.size(), 0.0),
+    ay_(candidates_.size(), 0.0),
+    jx_(candidates_.size(), 0.0),
+    jy_(candidates_.size(), 0.0)
 {
+  for (const double tau : time_constants_)
+  {
+    const double w = 2.0 * damping_ratio / tau;  // w_n = 2 zeta / tau, as the predictor's
+    w2_.push_back(w * w);
+    c2_.push_back(2.0 * damping_ratio * w);
+  }
 }
 
 void ResponseIdentifier::pause()
@@ -81,11 +92,10 @@ void ResponseIdentifier::startRun(double stamp_s, const Eigen::Vector2d& acceler
 {
   run_start_s_ = stamp_s;
   run_input_ = acceleration;
-  for (Candidate& c : candidates_)
-  {
-    c.acceleration = acceleration;
-    c.jerk.setZero();
-  }
+  std::fill(ax_.begin(), ax_.end(), acceleration.x());
+  std::fill(ay_.begin(), ay_.end(), acceleration.y());
+  std::fill(jx_.begin(), jx_.end(), 0.0);
+  std::fill(jy_.begin(), jy_.end(), 0.0);
   running_ = true;
 }
 
@@ -100,14 +110,10 @@ void ResponseIdentifier::commanded(double stamp_s, const Eigen::Vector2d& accele
 
 Eigen::Vector2d ResponseIdentifier::inputAt(double t_s) const
 {
-  Eigen::Vector2d input = run_input_;
-  for (const Command& c : commands_)
-  {
-    if (c.stamp_s > t_s + 1e-9)
-      break;
-    input = c.acceleration;
-  }
-  return input;
+  // The last command issued at or before t_s (the history is in stamp order).
+  const auto after = std::upper_bound(commands_.begin(), commands_.end(), t_s + 1e-9,
+                                      [](double t, const Command& c) { return t < c.stamp_s; });
+  return after == commands_.begin() ? run_input_ : std::prev(after)->acceleration;
 }
 
 void ResponseIdentifier::measured(double stamp_s, const Eigen::Vector2d& acceleration)
@@ -132,20 +138,29 @@ void ResponseIdentifier::measured(double stamp_s, const Eigen::Vector2d& acceler
   if (dt <= 0.0)
     return;
 
-  const double zeta = damping_ratio_;
+  // The candidates' states, delay by delay (they share the input), in plain arrays so that the
+  // loop over the time constants vectorises.
+  const std::size_t n = time_constants_.size();
+  const double* w2 = w2_.data();
+  const double* c2 = c2_.data();
   for (std::size_t j = 0; j < delays_.size(); ++j)
   {
-    Candidate* row = &candidates_[j * time_constants_.size()];
+    double* ax = &ax_[j * n];
+    double* ay = &ay_[j * n];
+    double* jx = &jx_[j * n];
+    double* jy = &jy_[j * n];
     for (double t = previous; t < stamp_s - 1e-9;)
     {
       const double h = std::min(kModelStepS, stamp_s - t);
       const Eigen::Vector2d input = inputAt(t - delays_[j]);
-      for (std::size_t i = 0; i < time_constants_.size(); ++i)
+      const double ux = input.x();
+      const double uy = input.y();
+      for (std::size_t i = 0; i < n; ++i)
       {
-        const double w = 2.0 * zeta / time_constants_[i];
-        Candidate& c = row[i];
-        c.jerk += h * (w * w * (input - c.acceleration) - 2.0 * zeta * w * c.jerk);
-        c.acceleration += h * c.jerk;
+        jx[i] += h * (w2[i] * (ux - ax[i]) - c2[i] * jx[i]);
+        ax[i] += h * jx[i];
+        jy[i] += h * (w2[i] * (uy - ay[i]) - c2[i] * jy[i]);
+        ay[i] += h * jy[i];
       }
       t += h;
     }
@@ -168,9 +183,10 @@ void ResponseIdentifier::measured(double stamp_s, const Eigen::Vector2d& acceler
   command_mean_square_ += alpha * (command.cwiseAbs2() - command_mean_square_);
   measured_mean_ += alpha * (acceleration - measured_mean_);
   measured_mean_square_ += alpha * (acceleration.cwiseAbs2() - measured_mean_square_);
-  for (Candidate& c : candidates_)
+  for (std::size_t k = 0; k < candidates_.size(); ++k)
   {
-    const Eigen::Vector2d e = acceleration - c.acceleration;
+    Candidate& c = candidates_[k];
+    const Eigen::Vector2d e = acceleration - Eigen::Vector2d(ax_[k], ay_[k]);
     c.mean_error += alpha * (e - c.mean_error);
     c.mean_square_error += alpha * (e.cwiseAbs2() - c.mean_square_error);
   }

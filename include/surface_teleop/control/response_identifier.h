@@ -86,8 +86,6 @@ public:
 private:
   struct Candidate
   {
-    Eigen::Vector2d acceleration = Eigen::Vector2d::Zero();
-    Eigen::Vector2d jerk = Eigen::Vector2d::Zero();
     Eigen::Vector2d mean_error = Eigen::Vector2d::Zero();
     Eigen::Vector2d mean_square_error = Eigen::Vector2d::Zero();
   };
@@ -106,6 +104,10 @@ private:
   std::vector<double> time_constants_;
   std::vector<double> delays_;
   std::vector<Candidate> candidates_;  // delay-major: [delay][time constant]
+  // Each candidate's modelled acceleration and jerk per axis (same order), and each time
+  // constant's w_n^2 and 2 zeta w_n.
+  std::vector<double> ax_, ay_, jx_, jy_;
+  std::vector<double> w2_, c2_;
   std::deque<Command> commands_;
   Eigen::Vector2d run_input_ = Eigen::Vector2d::Zero();  // before the run's first command
   double run_start_s_ = 0.0;
