@@ -536,6 +536,16 @@ def compute_metrics(run_dir, scenario=None, scene=DEFAULT_SCENE):
             "status_age_p99_s": float(np.percentile(age, 99)),
             "status_age_max_s": float(age.max()),
         }
+    if "attitude_time_constant" in data:
+        # The controller's model of the autopilot: identified in flight or as configured.
+        identified = data["response_identified"] > 0.5
+        metrics["autopilot_response"] = {
+            "identified": bool(identified.any()),
+            "identified_after_s": float(data["t"][identified][0] - data["t"][0])
+            if identified.any() else None,
+            "attitude_time_constant_s": float(data["attitude_time_constant"][-1]),
+            "command_latency_s": float(data["command_latency"][-1]),
+        }
     subplane = data["subplane"][sel]
     if metrics["surface_type"] == "tunnel" or (subplane >= 0).any():
         crossings = load_crossings(run_dir)
@@ -722,6 +732,12 @@ def summary_markdown(metrics, title):
                      "%d (%d)" % (metrics["transitions"]["count"], metrics["transitions"]["subplane_switches"]), "-"))
         rows.append(("max overshoot at a transition", "%.1f cm" % (100 * metrics["transitions"]["max_overshoot_m"]),
                      "%.0f cm" % (100 * paper["transition_overshoot_m"]) if "transition_overshoot_m" in paper else "-"))
+    if "autopilot_response" in metrics:
+        a = metrics["autopilot_response"]
+        rows.append(("autopilot response in the controller's model (roll/pitch time constant, command latency)",
+                     "%.2f s, %.0f ms (%s)" % (a["attitude_time_constant_s"], 1000 * a["command_latency_s"],
+                                               "identified %.1f s into the flight" % a["identified_after_s"]
+                                               if a["identified"] else "configured: not identified"), "-"))
     if "localization" in metrics:
         e = metrics["distance_from_estimate"]
         rows.insert(2, ("time under 5 / 10 cm from the estimate (what the paper plotted)",

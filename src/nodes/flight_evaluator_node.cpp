@@ -116,7 +116,8 @@ public:
     flight_ << "t,state,on_surface,x,y,z,vx,vy,vz,yaw,xi_des_x,xi_des_y,xi_des_z,v_des_x,v_des_y,"
                "v_des_z,v_op2,v_op3,v_f2,v_f3,subplane,active_edges,distance_true,"
                "distance_estimated,yaw_des,thrust_percent,outside_bounds,along,lateral,height,"
-               "nearest_patch,status_age,wall_t\n";
+               "nearest_patch,status_age,wall_t,response_identified,attitude_time_constant,"
+               "command_latency\n";
     for (const char* name : {"truth", "estimate", "vo"})
     {
       tum_[name].open(output_dir + "/" + name + ".tum");
@@ -198,7 +199,9 @@ private:
             << surface_->boundsExcess(truth.position) << ',' << local.x() << ',' << local.y() << ','
             << local.z() << ',' << surface_->nearestPatch(truth.position) << ','
             << truth.stamp_s - s.header.stamp.toSec() << ',' << std::setprecision(15)
-            << ros::WallTime::now().toSec() << std::setprecision(6) << '\n';
+            << ros::WallTime::now().toSec() << std::setprecision(6) << ','
+            << int(s.response_identified) << ',' << s.attitude_time_constant << ','
+            << s.command_latency << '\n';
   }
 
   std::optional<evaluation::ReferenceSurface> surface_;
