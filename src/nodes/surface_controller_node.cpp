@@ -117,23 +117,27 @@ private:
                                      " must be positive");
   }
 
-  // The autopilot response in use, logged when the identification first answers and when it
-  // moves by 20 ms or more from what was logged.
+  // The identified autopilot response, logged when the identification first answers and when
+  // its time constant or its total delay moves by 20 ms or more from what was logged (the
+  // command latency in use also follows the measured localization latency's jitter).
   void logIdentifiedResponse()
   {
     const control::StatePredictor& p = controller_->predictor();
-    if (!p.identifier().ready())
+    const control::ResponseIdentifier& id = p.identifier();
+    if (!id.ready())
       return;
+    const double delay_s = 0.5 * (id.delay(0) + id.delay(1));
     if (logged_response_ && std::abs(p.attitudeTimeConstant() - logged_time_constant_s_) < 0.02 &&
-        std::abs(p.commandLatency() - logged_command_latency_s_) < 0.02)
+        std::abs(delay_s - logged_delay_s_) < 0.02)
       return;
     logged_response_ = true;
     logged_time_constant_s_ = p.attitudeTimeConstant();
-    logged_command_latency_s_ = p.commandLatency();
+    logged_delay_s_ = delay_s;
     ROS_INFO(
         "surface_controller: autopilot response identified: attitude time constant %.2f s "
-        "(pitch %.2f, roll %.2f), command latency %.3f s (localization %.3f s)",
-        p.attitudeTimeConstant(), p.identifier().timeConstant(0), p.identifier().timeConstant(1),
+        "(pitch %.2f, roll %.2f), total delay %.3f s: command latency %.3f s over the "
+        "localization's %.3f s",
+        p.attitudeTimeConstant(), id.timeConstant(0), id.timeConstant(1), delay_s,
         p.commandLatency(), p.localizationLatency());
   }
 
@@ -550,7 +554,7 @@ private:
   bool has_state_ = false;
   bool logged_response_ = false;
   double logged_time_constant_s_ = 0.0;
-  double logged_command_latency_s_ = 0.0;
+  double logged_delay_s_ = 0.0;
   ros::Time last_odometry_time_;
   ros::Time last_markers_;
 
