@@ -106,6 +106,14 @@ void ResponseIdentifier::commanded(double stamp_s, const Eigen::Vector2d& accele
   while (!commands_.empty() && commands_.back().stamp_s >= stamp_s - 1e-9)
     commands_.pop_back();  // a repeated stamp replaces its own command
   commands_.push_back(Command{stamp_s, acceleration});
+  // Bounded without measurements too (a pose without orientation feeds none): a gap longer
+  // than kMaxGapS restarts the run, so no candidate needs older commands than these.
+  const double oldest = stamp_s - delays_.back() - kMaxGapS;
+  while (commands_.size() > 1 && commands_[1].stamp_s <= oldest)
+  {
+    run_input_ = commands_.front().acceleration;
+    commands_.pop_front();
+  }
 }
 
 Eigen::Vector2d ResponseIdentifier::inputAt(double t_s) const

@@ -204,6 +204,17 @@ TEST(ResponseIdentifier, LearnsNothingWhileCommandsDoNotReachTheAutopilot)
   EXPECT_NEAR(id.timeConstant(1), 0.20, 0.025);
 }
 
+TEST(ResponseIdentifier, KeepsABoundedHistoryWithoutMeasurements)
+{
+  // A pose without orientation: commands, no measured attitude, for an hour.
+  ResponseIdentifier id(ResponseIdentifierConfig(), Plant::kZeta);
+  for (int k = 1; k <= 360000; ++k)
+    id.commanded(k * kStepS, Eigen::Vector2d(0.1, 0.0));
+  // The largest delay (0.3 s) and the longest gap (0.5 s) at 100 Hz, and one more.
+  EXPECT_LE(id.commandHistory(), 82u);
+  EXPECT_FALSE(id.ready());
+}
+
 TEST(ResponseIdentifier, ThePredictorUsesTheAnswerOnceReady)
 {
   StatePredictorConfig config;  // tau 0.24 s, command latency 60 ms

@@ -80,7 +80,11 @@ public:
   {
     return learned_s_;
   }
-  double excitation() const;   // m/s^2, the commanded acceleration's standard deviation
+  double excitation() const;          // m/s^2, the commanded acceleration's standard deviation
+  std::size_t commandHistory() const  // commands kept (bounded by the largest delay)
+  {
+    return commands_.size();
+  }
   double fit(int axis) const;  // the share of the measurement's variance the best explains
 
 private:
