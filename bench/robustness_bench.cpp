@@ -91,6 +91,32 @@ robustness::MissionSetup setupFor(const Draw& d, std::uint64_t seed,
   return setup;
 }
 
+// One controller over a range of seeds: the shares under 5 and 10 cm (a flight that did not
+// finish counts as 0), the excursions of the completed flights, and how many failed.
+struct Flights
+{
+  std::vector<double> under_5, under_10, excursion;
+  int failed = 0;
+};
+
+Flights flySeeds(const robustness::Scenario& scenario, const control::SurfaceSpec& surface,
+                 const control::ControllerConfig& controller, int first_seed, int last_seed,
+                 double nominal_mass_kg)
+{
+  Flights f;
+  for (int seed = first_seed; seed <= last_seed; ++seed)
+  {
+    const robustness::MissionResult r = robustness::flyMission(
+        scenario, surface, setupFor(drawVehicle(seed, nominal_mass_kg), seed, controller));
+    f.failed += r.completed ? 0 : 1;
+    f.under_5.push_back(r.completed ? r.under_5cm : 0.0);
+    f.under_10.push_back(r.completed ? r.under_10cm : 0.0);
+    if (r.completed)
+      f.excursion.push_back(r.max_distance_m);
+  }
+  return f;
+}
+
 int beyond(const std::vector<double>& values, double limit)
 {
   return static_cast<int>(
@@ -221,42 +247,29 @@ int main(int argc, char** argv)
     before.feedback.kp_horizontal = 2.0;
     before.feedback.kd_horizontal = 2.8;
     before.input.max_acceleration_mps2 = 0.0;  // the operator's steps, as before the slew limit
-    std::vector<double> before_5, before_10;
-    int before_failed = 0;
-    for (int seed = first_seed; seed <= last_seed; ++seed)
-    {
-      const robustness::MissionResult r = robustness::flyMission(
-          scenario, surface, setupFor(drawVehicle(seed, nominal_mass_kg), seed, before));
-      before_failed += r.completed ? 0 : 1;
-      before_5.push_back(r.completed ? r.under_5cm : 0.0);
-      before_10.push_back(r.completed ? r.under_10cm : 0.0);
-    }
+    const Flights before_flights =
+        flySeeds(scenario, surface, before, first_seed, last_seed, nominal_mass_kg);
     // The same seeds with the controller's configured response (no identification) and the
     // attitude-aided observer at its former 10 rad/s: what the identification is worth.
     control::ControllerConfig configured;
     configured.prediction.identification.enabled = false;
     configured.disturbance.attitude_bandwidth_radps = 10.0;
-    std::vector<double> configured_10, configured_max;
-    for (int seed = first_seed; seed <= last_seed; ++seed)
-    {
-      const robustness::MissionResult r = robustness::flyMission(
-          scenario, surface, setupFor(drawVehicle(seed, nominal_mass_kg), seed, configured));
-      configured_10.push_back(r.completed ? r.under_10cm : 0.0);
-      if (r.completed)
-        configured_max.push_back(r.max_distance_m);
-    }
+    const Flights configured_flights =
+        flySeeds(scenario, surface, configured, first_seed, last_seed, nominal_mass_kg);
+    const std::vector<double>& configured_max = configured_flights.excursion;
     std::printf(
         "%-8s without the response identification (observer at 10 rad/s), same seeds: under "
         "10 cm p5 %.2f %%, worst %.1f cm, %d beyond 10 cm\n",
-        "", 100 * percentile(configured_10, 5.0),
+        "", 100 * percentile(configured_flights.under_10, 5.0),
         configured_max.empty() ? 0.0 : 100 * percentile(configured_max, 100.0),
         beyond(configured_max, 0.10));
     std::printf(
         "%-8s before (no prediction, K_p 2, K_d 2.8, no slew limit), same seeds: under 5 cm p5 "
         "%.1f %% median "
         "%.1f %%, under 10 cm p5 %.1f %%, %d failed\n",
-        "", 100 * percentile(before_5, 5.0), 100 * percentile(before_5, 50.0),
-        100 * percentile(before_10, 5.0), before_failed);
+        "", 100 * percentile(before_flights.under_5, 5.0),
+        100 * percentile(before_flights.under_5, 50.0),
+        100 * percentile(before_flights.under_10, 5.0), before_flights.failed);
   }
   return all_met ? 0 : 1;
 }

@@ -1,10 +1,12 @@
 #include "surface_teleop/control/response_identifier.h"
 
+#include "../sim/config_check.h"
+
 #include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <limits>
-#include <sstream>
+#include <string>
 
 namespace surface_teleop
 {
@@ -32,39 +34,30 @@ std::vector<double> grid(double lo, double hi, double step)
 
 std::string validate(const ResponseIdentifierConfig& c)
 {
-  std::ostringstream out;
-  const auto in = [&out](const char* name, double v, double lo, double hi)
-  {
-    if (out.tellp() == 0 && !(v >= lo && v <= hi))
-      out << name << " must be in [" << lo << ", " << hi << "] (got " << v << ")";
-  };
-  in("window_s", c.window_s, 1.0, 600.0);
-  in("min_excitation_mps2", c.min_excitation_mps2, 0.0, 10.0);
-  in("min_time_s", c.min_time_s, 0.0, 600.0);
-  in("min_fit", c.min_fit, 0.0, 1.0);
-  in("min_time_constant_s", c.min_time_constant_s, 0.02, 1.0);
-  in("max_time_constant_s", c.max_time_constant_s, c.min_time_constant_s, 1.0);
-  in("time_constant_step_s", c.time_constant_step_s, 0.005, 1.0);
-  in("min_delay_s", c.min_delay_s, 0.0, 1.0);
-  in("max_delay_s", c.max_delay_s, c.min_delay_s, 1.0);
-  in("delay_step_s", c.delay_step_s, 0.0025, 1.0);
-  if (out.tellp() == 0)
-  {
-    const double n =
-        (std::floor((c.max_time_constant_s - c.min_time_constant_s) / c.time_constant_step_s +
-                    1e-6) +
-         1) *
-        (std::floor((c.max_delay_s - c.min_delay_s) / c.delay_step_s + 1e-6) + 1);
-    if (n > 4000)
-      out << "the candidate grid has " << n
-          << " models (at most 4000: widen time_constant_step_s or delay_step_s)";
-  }
-  return out.str();
+  sim::ConfigCheck check;
+  check.inRange("window_s", c.window_s, 1.0, 600.0)
+      .inRange("min_excitation_mps2", c.min_excitation_mps2, 0.0, 10.0)
+      .inRange("min_time_s", c.min_time_s, 0.0, 600.0)
+      .inRange("min_fit", c.min_fit, 0.0, 1.0)
+      .inRange("min_time_constant_s", c.min_time_constant_s, 0.02, 1.0)
+      .inRange("max_time_constant_s", c.max_time_constant_s, c.min_time_constant_s, 1.0)
+      .inRange("time_constant_step_s", c.time_constant_step_s, 0.005, 1.0)
+      .inRange("min_delay_s", c.min_delay_s, 0.0, 1.0)
+      .inRange("max_delay_s", c.max_delay_s, c.min_delay_s, 1.0)
+      .inRange("delay_step_s", c.delay_step_s, 0.0025, 1.0);
+  if (!check.error().empty())
+    return check.error();
+  const std::size_t n =
+      grid(c.min_time_constant_s, c.max_time_constant_s, c.time_constant_step_s).size() *
+      grid(c.min_delay_s, c.max_delay_s, c.delay_step_s).size();
+  check.require(n <= 4000, "the candidate grid has " + std::to_string(n) +
+                               " models (at most 4000: widen time_constant_step_s or "
+                               "delay_step_s)");
+  return check.error();
 }
 
 ResponseIdentifier::ResponseIdentifier(const ResponseIdentifierConfig& config, double damping_ratio)
   : config_(config),
-    damping_ratio_(damping_ratio),
     time_constants_(
         grid(config.min_time_constant_s, config.max_time_constant_s, config.time_constant_step_s)),
     delays_(grid(config.min_delay_s, config.max_delay_s, config.delay_step_s)),
@@ -129,15 +122,14 @@ void ResponseIdentifier::measured(double stamp_s, const Eigen::Vector2d& acceler
   if (!config_.enabled || !acceleration.allFinite() || !std::isfinite(stamp_s))
     return;
   const double previous = stamp_s_;
-  const bool had_stamp = has_stamp_;
-  has_stamp_ = true;
   stamp_s_ = std::max(stamp_s_, stamp_s);
   if (commands_.empty())
   {
     running_ = false;
     return;
   }
-  if (!running_ || !had_stamp || stamp_s - previous > kMaxGapS)
+  // A run is only running after a measurement, so `previous` is then a measurement's stamp.
+  if (!running_ || stamp_s - previous > kMaxGapS)
   {
     startRun(stamp_s, acceleration);
     return;
@@ -172,13 +164,6 @@ void ResponseIdentifier::measured(double stamp_s, const Eigen::Vector2d& acceler
       }
       t += h;
     }
-  }
-  // Keep the commands any candidate may still act on.
-  const double oldest = stamp_s - delays_.back();
-  while (commands_.size() > 1 && commands_[1].stamp_s <= oldest + 1e-9)
-  {
-    run_input_ = commands_.front().acceleration;
-    commands_.pop_front();
   }
 
   if (stamp_s - run_start_s_ < delays_.back() + kSettleS)
@@ -246,6 +231,16 @@ double ResponseIdentifier::timeConstant(int axis) const
 double ResponseIdentifier::delay(int axis) const
 {
   return delays_[best_[axis] / time_constants_.size()];
+}
+
+double ResponseIdentifier::meanTimeConstant() const
+{
+  return 0.5 * (timeConstant(0) + timeConstant(1));
+}
+
+double ResponseIdentifier::meanDelay() const
+{
+  return 0.5 * (delay(0) + delay(1));
 }
 
 }  // namespace control

@@ -1,8 +1,9 @@
 #include "surface_teleop/control/state_predictor.h"
 
+#include "../sim/config_check.h"
+
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <vector>
 
 namespace surface_teleop
@@ -23,25 +24,15 @@ constexpr double kMaxLatencyS = 0.5;
 
 std::string validate(const StatePredictorConfig& c)
 {
-  std::ostringstream out;
-  const auto in = [&out](const char* name, double v, double lo, double hi)
-  {
-    if (out.tellp() == 0 && !(v >= lo && v <= hi))
-      out << name << " must be in [" << lo << ", " << hi << "] (got " << v << ")";
-  };
-  in("localization_latency_s", c.localization_latency_s, 0.0, kMaxLatencyS);
-  in("command_latency_s", c.command_latency_s, 0.0, 0.5);
-  in("lookahead_s", c.lookahead_s, 0.0, 0.5);
-  in("attitude_time_constant_s", c.attitude_time_constant_s, 0.02, 1.0);
-  in("attitude_damping_ratio", c.attitude_damping_ratio, 0.3, 2.0);
-  in("vertical_time_constant_s", c.vertical_time_constant_s, 0.0, 1.0);
-  if (out.tellp() == 0)
-  {
-    const std::string why = validate(c.identification);
-    if (!why.empty())
-      out << "identification/" << why;
-  }
-  return out.str();
+  return sim::ConfigCheck()
+      .inRange("localization_latency_s", c.localization_latency_s, 0.0, kMaxLatencyS)
+      .inRange("command_latency_s", c.command_latency_s, 0.0, 0.5)
+      .inRange("lookahead_s", c.lookahead_s, 0.0, 0.5)
+      .inRange("attitude_time_constant_s", c.attitude_time_constant_s, 0.02, 1.0)
+      .inRange("attitude_damping_ratio", c.attitude_damping_ratio, 0.3, 2.0)
+      .inRange("vertical_time_constant_s", c.vertical_time_constant_s, 0.0, 1.0)
+      .nested("identification", validate(c.identification))
+      .error();
 }
 
 StatePredictor::StatePredictor(const StatePredictorConfig& config)
@@ -71,9 +62,8 @@ void StatePredictor::measuredAcceleration(const Eigen::Vector2d& acceleration, d
   if (!identifier_.ready())
     return;
   // One response for both axes (the model runs in map): the mean of the pitch and roll ones.
-  time_constant_s_ = 0.5 * (identifier_.timeConstant(0) + identifier_.timeConstant(1));
-  const double delay = 0.5 * (identifier_.delay(0) + identifier_.delay(1));
-  command_latency_s_ = std::clamp(delay - localization_latency_s_, 0.0, 0.5);
+  time_constant_s_ = identifier_.meanTimeConstant();
+  command_latency_s_ = std::clamp(identifier_.meanDelay() - localization_latency_s_, 0.0, 0.5);
 }
 
 void StatePredictor::observeLatency(double latency_s)

@@ -126,7 +126,7 @@ private:
     const control::ResponseIdentifier& id = p.identifier();
     if (!id.ready())
       return;
-    const double delay_s = 0.5 * (id.delay(0) + id.delay(1));
+    const double delay_s = id.meanDelay();
     if (logged_response_ && std::abs(p.attitudeTimeConstant() - logged_time_constant_s_) < 0.02 &&
         std::abs(delay_s - logged_delay_s_) < 0.02)
       return;

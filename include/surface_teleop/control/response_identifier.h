@@ -76,6 +76,9 @@ public:
   // the autopilot's roll and pitch responses when that is the body's heading frame).
   double timeConstant(int axis) const;  // s
   double delay(int axis) const;         // s, the total delay
+  // Their means over the two axes (s).
+  double meanTimeConstant() const;
+  double meanDelay() const;
   double learnedTime() const
   {
     return learned_s_;
@@ -104,7 +107,6 @@ private:
   void selectBest();
 
   ResponseIdentifierConfig config_;
-  double damping_ratio_;
   std::vector<double> time_constants_;
   std::vector<double> delays_;
   std::vector<Candidate> candidates_;  // delay-major: [delay][time constant]
@@ -116,8 +118,7 @@ private:
   Eigen::Vector2d run_input_ = Eigen::Vector2d::Zero();  // before the run's first command
   double run_start_s_ = 0.0;
   bool running_ = false;  // commands since the last pause, candidates initialised
-  bool has_stamp_ = false;
-  double stamp_s_ = 0.0;
+  double stamp_s_ = 0.0;  // the last measurement's
   double learned_s_ = 0.0;
   Eigen::Vector2d command_mean_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d command_mean_square_ = Eigen::Vector2d::Zero();
