@@ -31,6 +31,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <memory>
@@ -427,6 +428,18 @@ int main(int argc, char** argv)
   {
     std::fprintf(stderr, "bench_vo: --frames needs --out DIR\n");
     return 2;
+  }
+  if (!out_dir.empty())
+  {
+    // Made (or refused) before the sequences are rendered and flown, not after.
+    std::error_code error;
+    std::filesystem::create_directories(out_dir, error);
+    if (error || !std::filesystem::is_directory(out_dir))
+    {
+      std::fprintf(stderr, "bench_vo: --out %s: cannot create the directory (%s)\n",
+                   out_dir.c_str(), error.message().c_str());
+      return 2;
+    }
   }
   cv::setNumThreads(1);  // the budget is for one core
 

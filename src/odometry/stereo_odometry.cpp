@@ -568,25 +568,46 @@ bool StereoOdometry::rowSearch(const cv::Mat& left, const cv::Mat& right, const 
     patch[i] -= mean;
 
   // ZNCC(d) = sum(P' R) / sqrt(var_P var_R), P' the zero-mean left patch (so that the right
-  // patch's mean drops out of the cross term).
-  scores_.assign(d_max + 1, -1.0f);
-  for (int d = d_min; d <= d_max; ++d)
+  // patch's mean drops out of the cross term). The loops run over the disparities innermost:
+  // the right patches of neighbouring disparities are the same row strip shifted by a pixel,
+  // so each left pixel multiplies a contiguous run of the strip (vectorised), while every
+  // disparity's cross term still sums its products in the patch's row-major order. The right
+  // patch's sums are integers, from column sums of the strip.
+  const int span = d_max - d_min + 1;     // disparities searched
+  const int strip = span + side - 1;      // columns of the right strip
+  const int strip_left = u - d_max - h;   // column of the strip's first pixel
+  scratch_.assign(static_cast<size_t>(span) + 2 * strip, 0.0f);
+  float* cross = scratch_.data();  // cross[j]: disparity d_max - j
+  float* column_sum = cross + span;
+  float* column_sq = column_sum + strip;
+  for (int r = 0; r < side; ++r)
   {
-    float cross = 0.0f, r_sum = 0.0f, r_sq = 0.0f;
-    for (int r = 0; r < side; ++r)
+    const std::uint8_t* row = right.ptr<std::uint8_t>(v - h + r) + strip_left;
+    for (int k = 0; k < strip; ++k)
     {
-      const std::uint8_t* row = right.ptr<std::uint8_t>(v - h + r) + u - d - h;
-      const float* p = patch + r * side;
-      for (int c = 0; c < side; ++c)
-      {
-        const float x = row[c];
-        cross += p[c] * x;
-        r_sum += x;
-        r_sq += x * x;
-      }
+      const float x = row[k];
+      column_sum[k] += x;
+      column_sq[k] += x * x;
+    }
+    for (int c = 0; c < side; ++c)
+    {
+      const float p = patch[r * side + c];
+      const std::uint8_t* x = row + c;
+      for (int j = 0; j < span; ++j)
+        cross[j] += p * static_cast<float>(x[j]);
+    }
+  }
+  scores_.assign(d_max + 1, -1.0f);
+  for (int j = 0; j < span; ++j)
+  {
+    float r_sum = 0.0f, r_sq = 0.0f;
+    for (int c = 0; c < side; ++c)
+    {
+      r_sum += column_sum[j + c];
+      r_sq += column_sq[j + c];
     }
     const float r_var = r_sq - r_sum * r_sum / n;
-    scores_[d] = r_var > 1e-3f * n ? cross / std::sqrt(var * r_var) : -1.0f;
+    scores_[d_max - j] = r_var > 1e-3f * n ? cross[j] / std::sqrt(var * r_var) : -1.0f;
   }
   // Each local maximum is compared at its sub-pixel peak (the parabola through it and its
   // neighbours): sampled at integer disparities only, the true match of a fine periodic texture

@@ -371,7 +371,8 @@ private:
   Eigen::Vector3d frame_up_C_ = Eigen::Vector3d::UnitZ();
 
   std::vector<Track> last_tracks_;
-  mutable std::vector<float> scores_;  // rowSearch's scratch
+  mutable std::vector<float> scores_;   // rowSearch's scratch
+  mutable std::vector<float> scratch_;  // rowSearch's cross terms and column sums
 };
 
 // Empty when valid, else the first bad field and why ("min_inliers must be >= 4 (got 2)").
