@@ -573,9 +573,9 @@ bool StereoOdometry::rowSearch(const cv::Mat& left, const cv::Mat& right, const 
   // so each left pixel multiplies a contiguous run of the strip (vectorised), while every
   // disparity's cross term still sums its products in the patch's row-major order. The right
   // patch's sums are integers, from column sums of the strip.
-  const int span = d_max - d_min + 1;     // disparities searched
-  const int strip = span + side - 1;      // columns of the right strip
-  const int strip_left = u - d_max - h;   // column of the strip's first pixel
+  const int span = d_max - d_min + 1;    // disparities searched
+  const int strip = span + side - 1;     // columns of the right strip
+  const int strip_left = u - d_max - h;  // column of the strip's first pixel
   scratch_.assign(static_cast<size_t>(span) + 2 * strip, 0.0f);
   float* cross = scratch_.data();  // cross[j]: disparity d_max - j
   float* column_sum = cross + span;
