@@ -337,7 +337,7 @@ int StereoOdometry::addLandmarks(const cv::Mat& left, const cv::Mat& right,
     left_points.push_back(corner);
     searched.push_back(disparity);
   }
-  const std::vector<double> right_u = refineInRight(left, right, left_points, searched);
+  const std::vector<double> right_u = refineInRight(last_pyramid_, right, left_points, searched);
 
   int added = 0;
   for (size_t i = 0; i < left_points.size(); ++i)
@@ -361,7 +361,7 @@ int StereoOdometry::addLandmarks(const cv::Mat& left, const cv::Mat& right,
   return added;
 }
 
-std::vector<double> StereoOdometry::matchTrackedInRight(const cv::Mat& left, const cv::Mat& right,
+std::vector<double> StereoOdometry::matchTrackedInRight(const cv::Mat& right,
                                                         const Eigen::Isometry3d& T_M_C) const
 {
   // The disparity the landmark's position predicts seeds a one-level LK from the left pixel;
@@ -385,7 +385,7 @@ std::vector<double> StereoOdometry::matchTrackedInRight(const cv::Mat& left, con
     predicted.push_back(static_cast<float>(disparity));
     index.push_back(i);
   }
-  const std::vector<double> matched = refineInRight(left, right, left_points, predicted);
+  const std::vector<double> matched = refineInRight(last_pyramid_, right, left_points, predicted);
   for (size_t k = 0; k < matched.size(); ++k)
     right_u[index[k]] = matched[k];
   return right_u;
@@ -416,7 +416,7 @@ Eigen::Isometry3d StereoOdometry::addKeyframe(const cv::Mat& left, const cv::Mat
 {
   if (windowEnabled())
   {
-    const std::vector<double> right_u = matchTrackedInRight(left, right_scaled, T_M_C);
+    const std::vector<double> right_u = matchTrackedInRight(right_scaled, T_M_C);
     for (size_t i = 0; i < landmarks_.size(); ++i)
       observe(landmarks_[i], right_u[i]);
   }
@@ -735,7 +735,8 @@ cv::TermCriteria StereoOdometry::kltCriteria() const
                           0.01);
 }
 
-std::vector<double> StereoOdometry::refineInRight(const cv::Mat& left, const cv::Mat& right,
+std::vector<double> StereoOdometry::refineInRight(const std::vector<cv::Mat>& left_pyramid,
+                                                  const cv::Mat& right,
                                                   const std::vector<cv::Point2f>& left_points,
                                                   const std::vector<float>& disparities) const
 {
@@ -749,8 +750,10 @@ std::vector<double> StereoOdometry::refineInRight(const cv::Mat& left, const cv:
     return right_u;
   std::vector<std::uint8_t> status;
   std::vector<float> error;
-  cv::calcOpticalFlowPyrLK(left, right, left_points, in_right, status, error, kltWindow(), 0,
-                           kltCriteria(), cv::OPTFLOW_USE_INITIAL_FLOW);
+  // From the pyramid: a plain image would have its Scharr derivatives computed again, over
+  // the whole image, on every call.
+  cv::calcOpticalFlowPyrLK(left_pyramid, right, left_points, in_right, status, error, kltWindow(),
+                           0, kltCriteria(), cv::OPTFLOW_USE_INITIAL_FLOW);
   for (size_t i = 0; i < left_points.size(); ++i)
   {
     const double disparity = left_points[i].x - in_right[i].x;

@@ -295,9 +295,9 @@ private:
                                 const Eigen::Isometry3d& T_M_C, int* added);
   // The right image scaled by right_gain_, in a buffer of its own when scaled.
   cv::Mat scaledRight(const cv::Mat& right) const;
-  // Right-image columns of the tracked landmarks (LK from the disparity T_M_C predicts), -1
-  // where no match passes the stereo checks.
-  std::vector<double> matchTrackedInRight(const cv::Mat& left, const cv::Mat& right,
+  // Right-image columns of the tracked landmarks (LK from the disparity T_M_C predicts, from
+  // last_pyramid_, the left image's), -1 where no match passes the stereo checks.
+  std::vector<double> matchTrackedInRight(const cv::Mat& right,
                                           const Eigen::Isometry3d& T_M_C) const;
   void observe(const Landmark& landmark, double right_u);
   void adjustWindowedKeyframes();
@@ -315,8 +315,9 @@ private:
                                  const std::vector<cv::Point2f>& from, std::vector<cv::Point2f>* to,
                                  int back_levels) const;
   // Right-image columns of left_points matched at `disparities` (sub-pixel LK and the stereo
-  // checks of a new landmark), -1 where refused.
-  std::vector<double> refineInRight(const cv::Mat& left, const cv::Mat& right,
+  // checks of a new landmark), -1 where refused. left_pyramid: the left image's buildPyramid
+  // (its level 0 and the derivatives already computed there are used).
+  std::vector<double> refineInRight(const std::vector<cv::Mat>& left_pyramid, const cv::Mat& right,
                                     const std::vector<cv::Point2f>& left_points,
                                     const std::vector<float>& disparities) const;
   cv::Size kltWindow() const;
