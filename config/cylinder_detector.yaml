@@ -7,6 +7,8 @@ cylinder_height_m: 7.0
 cylinder_bottom_offset_m: 1.0
 plane_standoff_m: 4.0
 detect_in_flight: false        # the paper's detection runs before take-off
+anchor_parallel_to_plan: false # anchored facade: face along the planned plane (onboard.launch detector_anchor: true)
+plan_max_angle_deg: 5.0        # ... unless the facade is seen farther off it than this
 detector:
   max_range_m: 12.0
   floor_prior_z_m: 0.0         # the take-off floor is z = 0 of map
@@ -21,6 +23,7 @@ detector:
 track_accepted_structure: true
 base_frame: base_link
 position_fix_topic: /structure/position_fix
+reference_facade_on_detection: true  # track a facade where the tracker places it in its detection cloud
 tracker:
   gate_m: 0.3                  # points farther from the structure are something else
   max_range_m: 8.0

@@ -87,6 +87,8 @@
     <param name="anchor_on_plan" value="$(arg detector_anchor_on_plan)"/>
     <!-- the anchored facade spans the planned surface, beyond what was seen when accepted -->
     <param if="$(arg detector_anchor)" name="tracker/facade_margin_m" value="10.0"/>
+    <!-- and faces along the planned plane (a fix far along it carries the seen heading's error) -->
+    <param if="$(arg detector_anchor)" name="anchor_parallel_to_plan" value="true"/>
     <!-- Accept signs its set_surface with key 3 (doc/command_link.md). -->
     <param name="auth/enabled" value="$(arg auth)"/>
     <param name="auth/key_file" value="$(arg key_file)"/>

@@ -159,6 +159,10 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
 {
   StructureAlignment out;
   // The points on the structure at the estimate: finite, in range, above its floor, near it.
+  // A facade whose gate follows the fit takes the points within gate_m + max_correction_m here
+  // and gates them about the moved model at each iteration below.
+  const bool regate = shape_ == Shape::kFacade && config_.facade_gate_follows_fit;
+  const double pre_gate_m = regate ? config_.gate_m + config_.max_correction_m : config_.gate_m;
   std::vector<Eigen::Vector3d> used;
   used.reserve(points_M.size());
   const double max_range_sq = config_.max_range_m * config_.max_range_m;
@@ -167,7 +171,7 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
   {
     if (!p.allFinite() || (p - sensor_M).squaredNorm() > max_range_sq || !inExtent(p))
       continue;
-    if (std::abs(signedDistance(p, &gradient)) <= config_.gate_m)
+    if (std::abs(signedDistance(p, &gradient)) <= pre_gate_m)
       used.push_back(p);
   }
   if (used.size() > config_.max_points)
@@ -180,11 +184,19 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
       kept.push_back(used[static_cast<std::size_t>(i * step)]);
     used.swap(kept);
   }
-  out.points = used.size();
-  if (used.size() < config_.min_points)
+  // Within the gate about the model moved by t (the facade's gate following the fit).
+  const auto inGate = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& t)
+  {
+    Eigen::Vector3d g;
+    return !regate || std::abs(signedDistance(p + t, &g)) <= config_.gate_m;
+  };
+  out.points = static_cast<std::size_t>(
+      std::count_if(used.begin(), used.end(),
+                    [&](const Eigen::Vector3d& p) { return inGate(p, Eigen::Vector3d::Zero()); }));
+  if (out.points < config_.min_points)
   {
     std::ostringstream reason;
-    reason << used.size() << " points on the structure (min_points " << config_.min_points << ")";
+    reason << out.points << " points on the structure (min_points " << config_.min_points << ")";
     out.reason = reason.str();
     return out;
   }
@@ -198,9 +210,13 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
     weighted_sq = weight_sum = 0.0;
+    std::size_t in_gate = 0;
     for (const Eigen::Vector3d& p : used)
     {
       const double r = signedDistance(p + t, &gradient);
+      if (regate && std::abs(r) > config_.gate_m)
+        continue;
+      ++in_gate;
       const double w = std::abs(r) <= config_.huber_m ? 1.0 : config_.huber_m / std::abs(r);
       H += w * gradient * gradient.transpose();
       b -= w * r * gradient;
@@ -208,6 +224,7 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
       weight_sum += w;
     }
     information = H;
+    out.points = in_gate;
     // Unobserved directions (vertical, along a face) have no information: a tiny damping keeps
     // them at zero step.
     const double damping = 1e-9 * std::max(H.trace(), 1.0);
@@ -221,8 +238,8 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
 
   // Covariance: (sum of w g g^T)^-1 sigma^2, with the points counted at most as
   // independent_points, on the observed directions.
-  const double count_scale =
-      std::min(1.0, config_.independent_points / static_cast<double>(used.size()));
+  const double count_scale = std::min(
+      1.0, config_.independent_points / static_cast<double>(std::max<std::size_t>(out.points, 1)));
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(information * count_scale);
   const double strongest = eigen.eigenvalues().maxCoeff();
   const double min_std_m = shape_ == Shape::kFacade
@@ -250,7 +267,10 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
 
   std::ostringstream reason;
   reason.precision(3);
-  if (out.observed_directions == 0)
+  if (out.points < config_.min_points)  // the gate, moved with the fit, left too few
+    reason << out.points << " points on the structure after the fit (min_points "
+           << config_.min_points << ")";
+  else if (out.observed_directions == 0)
     reason << "the points constrain no direction";
   else if (out.correction_m.norm() > config_.max_correction_m)
     reason << "correction " << 100.0 * out.correction_m.norm() << " cm (max_correction_m "
@@ -275,6 +295,71 @@ FacadeFit facadeAnchoredOnPlan(const FacadeFit& seen, const Eigen::Vector3d& sur
   if (shift_m)
     *shift_m = shift;
   return anchored;
+}
+
+FacadeFit facadeParallelTo(const FacadeFit& seen, const Eigen::Vector3d& normal,
+                           double max_angle_rad, std::string* reason)
+{
+  Eigen::Vector3d planned(normal.x(), normal.y(), 0.0);
+  std::ostringstream why;
+  why.precision(3);
+  if (!normal.allFinite() || planned.norm() < 0.5 * normal.norm() || planned.norm() < 1e-9)
+    why << "the planned normal is not horizontal";
+  else
+  {
+    planned.normalize();
+    const Eigen::Vector3d seen_normal = Eigen::Vector3d(seen.normal.x(), seen.normal.y(), 0.0);
+    const double angle = std::atan2(seen_normal.cross(planned).norm(), seen_normal.dot(planned));
+    if (!(angle <= max_angle_rad))
+      why << "the facade faces " << angle * 180.0 / 3.14159265358979323846
+          << " deg off the planned plane (at most "
+          << max_angle_rad * 180.0 / 3.14159265358979323846 << ")";
+  }
+  if (reason)
+    *reason = why.str();
+  if (!why.str().empty())
+    return seen;
+  FacadeFit turned = seen;
+  turned.normal = planned;
+  turned.u1 = Eigen::Vector3d::UnitZ().cross(planned);  // u1 x z = the normal
+  return turned;
+}
+
+FacadeFit facadeReferencedOnCloud(const FacadeFit& facade,
+                                  const std::vector<Eigen::Vector3d>& points_M,
+                                  const Eigen::Vector3d& sensor_M,
+                                  const StructureTrackerConfig& config, double* shift_m,
+                                  std::string* reason)
+{
+  FacadeFit referenced = facade;
+  double shift = 0.0;
+  std::string why;
+  for (int round = 0; round < 3; ++round)
+  {
+    const StructureAlignment a = StructureTracker(referenced, config).align(points_M, sensor_M);
+    if (!a.valid)
+    {
+      // Nothing measured on the cloud: the detector's facade as it was.
+      referenced = facade;
+      shift = 0.0;
+      why = a.reason;
+      break;
+    }
+    // The cloud lies on the facade once moved by the correction: the facade lies on the cloud
+    // once moved by minus it (along the normal: the only direction a facade's fix observes).
+    const Eigen::Vector3d normal = referenced.normal.normalized();
+    const double step = -normal.dot(a.correction_m);
+    referenced.centre_m += step * normal;
+    referenced.distance_m -= step;
+    shift += step;
+    if (std::abs(step) < 1e-3)
+      break;
+  }
+  if (shift_m)
+    *shift_m = shift;
+  if (reason)
+    *reason = why;
+  return referenced;
 }
 
 }  // namespace detection

@@ -10,6 +10,7 @@
 #include "surface_teleop/ControllerStatus.h"
 #include "surface_teleop/SurfaceCandidate.h"
 #include "surface_teleop/detection/structure_detector.h"
+#include "surface_teleop/ros/controller_conversions.h"
 #include "surface_teleop/ros/detection_cylinder_detector.h"
 #include "surface_teleop/ros/param_reader.h"
 #include "surface_teleop/ros/teleop_command_link.h"
@@ -127,6 +128,16 @@ private:
     const detection::DetectionResult result =
         params_.mode == "plane" ? detector_.detectFacade(cloud_M_, sensor_M_, forward_M_)
                                 : detector_.detectPillar(cloud_M_, sensor_M_, forward_M_);
+    // The cloud a facade was found in: on Accept, the tracker places the facade in it
+    // (reference_facade_on_detection).
+    candidate_cloud_M_.clear();
+    if (result.facade && params_.reference_facade_on_detection)
+    {
+      candidate_cloud_M_.reserve(cloud_M_.size());
+      for (const pcl::PointXYZ& p : cloud_M_)
+        candidate_cloud_M_.emplace_back(p.x, p.y, p.z);
+      candidate_sensor_M_ = sensor_M_;
+    }
     clearAccumulation();
     const std::uint32_t id = candidate_.id + 1;
     candidate_ = ros_glue::toCandidateMsg(result, params_);
@@ -249,6 +260,12 @@ private:
                                           : "anchored: " + candidate_.status);
       if (params_.track_accepted_structure)
       {
+        SurfaceCandidate seen = candidate_;
+        if (!params_.accept_sets_surface && params_.anchor_parallel_to_plan &&
+            tracked_.type == SurfaceCandidate::TYPE_PLANE)
+          turnToPlan(&seen);
+        if (params_.reference_facade_on_detection && tracked_.type == SurfaceCandidate::TYPE_PLANE)
+          referenceFacade(seen);
         tracker_ = std::make_unique<detection::StructureTracker>(
             ros_glue::toStructureTracker(tracked_, params_.tracker));
         ROS_INFO("cylinder_detector: tracking the accepted structure: position fixes on %s",
@@ -257,6 +274,74 @@ private:
     }
     ROS_INFO("cylinder_detector: accept of candidate %u: %s", candidate_.id, res.message.c_str());
     return true;
+  }
+
+  // The anchored facade (tracked_, and `seen`, the candidate as detected) turned to face along
+  // the planned plane's normal: the controller's surface in use (it writes it under
+  // <controller_node>/surface).
+  void turnToPlan(SurfaceCandidate* seen)
+  {
+    control::SurfaceSpec plan;
+    try
+    {
+      plan = ros_glue::readSurfaceSpec(
+          ros_glue::ParamReader(ros::NodeHandle(params_.controller_node)), "surface");
+    }
+    catch (const std::exception& e)
+    {
+      ROS_WARN(
+          "cylinder_detector: anchor_parallel_to_plan: no planned surface under %s/surface "
+          "(%s): the facade keeps its seen heading",
+          params_.controller_node.c_str(), e.what());
+      return;
+    }
+    if (plan.type != control::SurfaceType::kPlane)
+    {
+      ROS_WARN(
+          "cylinder_detector: anchor_parallel_to_plan: the controller's surface is not a "
+          "plane: the facade keeps its seen heading");
+      return;
+    }
+    const Eigen::Vector3d normal = plan.u1.cross(plan.u2);  // from the structure to the MAV
+    const double max_angle_rad = params_.plan_max_angle_deg * M_PI / 180.0;
+    std::string reason;
+    const SurfaceCandidate turned = ros_glue::parallelTo(tracked_, normal, max_angle_rad, &reason);
+    if (!reason.empty())
+    {
+      ROS_WARN("cylinder_detector: anchor_parallel_to_plan: %s: the facade keeps its seen heading",
+               reason.c_str());
+      return;
+    }
+    const double turn_deg =
+        std::atan2(tracked_.normal.x * turned.normal.y - tracked_.normal.y * turned.normal.x,
+                   tracked_.normal.x * turned.normal.x + tracked_.normal.y * turned.normal.y) *
+        180.0 / M_PI;
+    tracked_ = turned;
+    *seen = ros_glue::parallelTo(*seen, normal, max_angle_rad, &reason);
+    ROS_INFO(
+        "cylinder_detector: the anchored facade turned %.2f deg about its centre to face "
+        "along the planned plane",
+        turn_deg);
+  }
+
+  // The accepted facade moved to where the tracker places it in the cloud it was detected in.
+  void referenceFacade(const SurfaceCandidate& seen)
+  {
+    double shift_m = 0.0;
+    std::string reason;
+    tracked_ = ros_glue::referencedOnCloud(tracked_, seen, candidate_cloud_M_, candidate_sensor_M_,
+                                           params_.tracker, &shift_m, &reason);
+    if (reason.empty())
+      ROS_INFO(
+          "cylinder_detector: the facade tracked %.1f cm %s the detected front layer (where "
+          "the tracker places it in its detection cloud of %zu points)",
+          100.0 * std::abs(shift_m), shift_m >= 0.0 ? "in front of" : "behind",
+          candidate_cloud_M_.size());
+    else
+      ROS_WARN(
+          "cylinder_detector: the facade tracked where it was detected: its detection cloud "
+          "gave no alignment (%s)",
+          reason.c_str());
   }
 
   // Accept without a new surface. With anchor_on_plan and a facade, the structure to track is
@@ -364,6 +449,8 @@ private:
   Eigen::Vector3d reference_M_ = Eigen::Vector3d::Zero();  // the controller's reference
   bool accepted_ = false;
   SurfaceCandidate candidate_;
+  std::vector<Eigen::Vector3d> candidate_cloud_M_;  // the facade candidate's detection cloud
+  Eigen::Vector3d candidate_sensor_M_ = Eigen::Vector3d::Zero();
   SurfaceCandidate tracked_;  // the accepted structure, as tracked (anchor_on_plan: moved)
 };
 

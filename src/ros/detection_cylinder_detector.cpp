@@ -83,6 +83,7 @@ void readTrackerConfig(const ParamReader& params, detection::StructureTracker::C
   params.read("tracker/max_correction_m", &c.max_correction_m);
   params.read("tracker/max_rms_m", &c.max_rms_m);
   params.read("tracker/max_rms_detection_ratio", &c.max_rms_detection_ratio);
+  params.read("tracker/facade_gate_follows_fit", &c.facade_gate_follows_fit);
   const std::string error = detection::validate(c);
   if (!error.empty())
   {
@@ -153,6 +154,8 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   params.read("detect_in_flight", &p.detect_in_flight);
   params.read("accept_sets_surface", &p.accept_sets_surface);
   params.read("anchor_on_plan", &p.anchor_on_plan);
+  params.read("anchor_parallel_to_plan", &p.anchor_parallel_to_plan);
+  params.read("plan_max_angle_deg", &p.plan_max_angle_deg);
   params.read("tf_timeout_s", &p.tf_timeout_s);
   params.read("map_frame", &p.map_frame);
   params.read("points_topic", &p.points_topic);
@@ -162,6 +165,7 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   params.read("track_accepted_structure", &p.track_accepted_structure);
   params.read("base_frame", &p.base_frame);
   params.read("position_fix_topic", &p.position_fix_topic);
+  params.read("reference_facade_on_detection", &p.reference_facade_on_detection);
   if (p.mode != "cylinder" && p.mode != "plane")
     throw ParameterError("parameter " + params.resolved("mode") + " ('" + p.mode +
                          "') must be 'cylinder' or 'plane'");
@@ -174,6 +178,10 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
     throw ParameterError("parameter " + params.resolved("cylinder_bottom_offset_m") +
                          " must be >= 0");
   requirePositive(params, "plane_standoff_m", p.plane_standoff_m);
+  if (!(std::isfinite(p.plan_max_angle_deg) && p.plan_max_angle_deg >= 0.0 &&
+        p.plan_max_angle_deg <= 90.0))
+    throw ParameterError("parameter " + params.resolved("plan_max_angle_deg") +
+                         " must be in [0, 90]");
   requirePositive(params, "tf_timeout_s", p.tf_timeout_s);
   requirePositive(params, "set_surface_timeout_s", p.set_surface_timeout_s);
   requireNonEmpty(params, "map_frame", p.map_frame);
@@ -283,6 +291,45 @@ SurfaceCandidate anchoredOnPlan(const SurfaceCandidate& facade, const Eigen::Vec
       detection::facadeAnchoredOnPlan(facadeOf(facade), reference_M, standoff_m, shift_m);
   SurfaceCandidate moved = facade;
   moved.centre = point(planned.centre_m);
+  return moved;
+}
+
+SurfaceCandidate parallelTo(const SurfaceCandidate& facade, const Eigen::Vector3d& normal,
+                            double max_angle_rad, std::string* reason)
+{
+  if (facade.type != SurfaceCandidate::TYPE_PLANE)
+  {
+    if (reason)
+      *reason = "not a facade";
+    return facade;
+  }
+  const detection::FacadeFit turned =
+      detection::facadeParallelTo(facadeOf(facade), normal, max_angle_rad, reason);
+  SurfaceCandidate out = facade;
+  out.normal = vector(turned.normal);
+  out.u1 = vector(turned.u1);
+  return out;
+}
+
+SurfaceCandidate referencedOnCloud(const SurfaceCandidate& tracked, const SurfaceCandidate& seen,
+                                   const std::vector<Eigen::Vector3d>& cloud_M,
+                                   const Eigen::Vector3d& sensor_M,
+                                   const detection::StructureTracker::Config& config,
+                                   double* shift_m, std::string* reason)
+{
+  double shift = 0.0;
+  if (tracked.type == SurfaceCandidate::TYPE_PLANE && seen.type == SurfaceCandidate::TYPE_PLANE)
+  {
+    detection::facadeReferencedOnCloud(facadeOf(seen), cloud_M, sensor_M, config, &shift, reason);
+  }
+  else if (reason)
+  {
+    *reason = "not a facade";
+  }
+  if (shift_m)
+    *shift_m = shift;
+  SurfaceCandidate moved = tracked;
+  moved.centre = point(eigen(tracked.centre) + shift * eigen(tracked.normal).normalized());
   return moved;
 }
 

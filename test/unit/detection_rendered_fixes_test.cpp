@@ -9,10 +9,14 @@
 //   beam with the hazard stripes, columns every 4.2 m, the railing; racks a metre behind), from
 //   poses along the mission's path: low, high, at its ends, turned away in the yaw spins. The
 //   front is not one plane: each view's stereo sees its own mix of the beam, the columns and the
-//   railing, and the fixes are off by 2.8 cm RMS, 5.4 cm at worst (mean +1.8 cm): each now
-//   claims at least 3 cm (tracker/facade_min_std_m; 1 cm before); through a drift of 8 cm a
-//   fix measures 52-93 % of it (the gate about the drifted estimate takes in more clutter on
-//   one side). doc/cylinder_detector.md, "Limits".
+//   railing, and the fixes on the detector's plane are off by 3.2 cm RMS, 5.8 cm at worst
+//   (mean +2.0 cm: the tracker's centre of the relief is not the detector's front layer). On
+//   the facade referenced on its detection cloud (where the tracker places it there, as the
+//   node does): mean -0.6 cm, 2.5 cm RMS, 6.3 cm at worst. Each fix claims at least 3 cm
+//   (tracker/facade_min_std_m). Through a drift of 8 cm a fix measures 80-100 % of it with the
+//   facade's gate following the fit (53-92 % with a gate fixed about the drifted estimate,
+//   which takes in more clutter on one side; its true-pose fixes were 2.2 cm RMS).
+//   doc/cylinder_detector.md, "Tracking" and "Limits".
 // - The cylinder mission's pillar, from the orbit: within 3 cm (the detection's own offset
 //   from the ground pose), and a drift is measured in full.
 //
@@ -109,7 +113,19 @@ TEST(StructureFixes, TheMezzanineFrontAlongThePlaneMission)
   ASSERT_TRUE(result.facade) << result.summary;
   StructureTrackerConfig config;
   config.facade_margin_m = 10.0;
-  const StructureTracker tracker(*result.facade, config);
+  // Tracked where the tracker places it in the cloud it was detected in, as the node does
+  // (reference_facade_on_detection); the detector's own plane, for comparison.
+  double reference_shift = 0.0;
+  std::string reason;
+  const FacadeFit referenced =
+      facadeReferencedOnCloud(*result.facade, seenThrough(hover, Eigen::Vector3d::Zero()),
+                              hover.sensor_M, config, &reference_shift, &reason);
+  ASSERT_TRUE(reason.empty()) << reason;
+  std::cout << "  the facade referenced on its detection cloud: moved " << 100.0 * reference_shift
+            << " cm along its normal (> 0: towards the camera)\n";
+  const StructureTracker tracker(referenced, config);
+  const StructureTracker detected(*result.facade, config);
+  Figures on_detected;
 
   const std::vector<Pose> path = planeMissionPath();
   Figures true_pose;
@@ -128,6 +144,10 @@ TEST(StructureFixes, TheMezzanineFrontAlongThePlaneMission)
       continue;
     }
     true_pose.add(fix.correction_m.y());
+    const StructureAlignment raw =
+        detected.align(seenThrough(view, Eigen::Vector3d::Zero()), view.sensor_M);
+    if (raw.valid)
+      on_detected.add(raw.correction_m.y());
     // It claims what it is worth: no direction tighter than the fixes' measured 2.8 cm RMS
     // (the defaults' facade_min_std_m, 3 cm).
     const double least_variance =
@@ -156,12 +176,19 @@ TEST(StructureFixes, TheMezzanineFrontAlongThePlaneMission)
             << 100.0 * true_pose.rms() << " cm, worst " << 100.0 * true_pose.worst
             << " cm; a fix measures " << 100.0 * least_share << "-" << 100.0 * most_share
             << " % of a drift of 8 cm\n";
+  std::cout << "  on the detector's plane instead: mean " << 100.0 * on_detected.mean()
+            << " cm, RMS " << 100.0 * on_detected.rms() << " cm, worst "
+            << 100.0 * on_detected.worst << " cm\n";
   // Every view sees enough of the front for a fix.
   EXPECT_EQ(true_pose.fixes, static_cast<int>(path.size()));
-  // Measured 2.8 cm RMS, 5.4 cm worst, 52-93 % of a drift.
-  EXPECT_LT(true_pose.rms(), 0.035);
+  // Measured on the referenced facade (moved 2.8 cm): mean -0.6 cm, 2.5 cm RMS, 6.3 cm worst,
+  // 80-100 % of a drift; on the detector's plane mean +2.0 cm, 3.2 cm RMS (the bias every fix
+  // carried).
+  EXPECT_LT(std::abs(true_pose.mean()), 0.01);
+  EXPECT_LT(true_pose.rms(), 0.03);
   EXPECT_LT(true_pose.worst, 0.07);
-  EXPECT_GT(least_share, 0.4);
+  EXPECT_LT(true_pose.rms(), on_detected.rms());
+  EXPECT_GT(least_share, 0.7);
   EXPECT_LT(most_share, 1.1);
 }
 

@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 namespace surface_teleop
 {
@@ -156,6 +158,178 @@ TEST(StructureTracker, AFacadeAnchoredOnThePlanCorrectsTheDriftBeforeTheAccept)
   const StructureAlignment held = StructureTracker(seen_fit).align(points, reference);
   ASSERT_TRUE(held.valid) << held.reason;
   EXPECT_NEAR(held.correction_m.y(), 0.0, 1e-3);
+}
+
+// A facade with relief, as the mezzanine's front: a beam on the detected plane y = 4 and, within
+// the gate, parts 12 cm in front of it (a railing, the goods on the deck's edge) and 20 cm behind
+// it (the columns' sides), unevenly: their Huber centre is not the plane.
+std::vector<Eigen::Vector3d> facadeWithRelief(const Eigen::Vector3d& drift, double x0, double x1,
+                                              unsigned seed)
+{
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  std::vector<Eigen::Vector3d> points;
+  for (double x = x0; x <= x1; x += 0.04)
+    for (double z = 1.0; z <= 4.0; z += 0.04)
+    {
+      // Bands along the facade: 40 % beam, 45 % in front, 15 % behind (per 1 m of it).
+      const double phase = std::fmod(x - x0, 1.0);
+      const double depth = phase < 0.4 ? 0.0 : (phase < 0.85 ? -0.12 : 0.2);
+      points.push_back(Eigen::Vector3d(x, 4.0 + depth + noise(rng), z) + drift);
+    }
+  return points;
+}
+
+TEST(StructureTracker, AFacadeWithReliefIsTrackedWhereTheTrackerSeesItInItsDetectionCloud)
+{
+  // Given the detector's plane on the beam (y = 4) and the cloud it was found in, seen from the
+  // true pose
+  FacadeFit detected;
+  detected.centre_m = Eigen::Vector3d(0.0, 4.0, 2.5);
+  detected.normal = Eigen::Vector3d(0.0, -1.0, 0.0);
+  detected.u1 = Eigen::Vector3d(1.0, 0.0, 0.0);
+  detected.width_m = 6.0;
+  detected.height_m = 3.0;
+  detected.distance_m = 4.0;
+  detected.quality.rms_residual_m = 0.08;  // the relief, as the mezzanine's front fits
+  const Eigen::Vector3d sensor(0.0, 0.0, 2.0);
+  const std::vector<Eigen::Vector3d> detection_cloud =
+      facadeWithRelief(Eigen::Vector3d::Zero(), -3.0, 3.0, 7);
+  // the tracker on the detector's plane says the true pose is off: the relief's centre is in
+  // front of the beam
+  const StructureAlignment raw = StructureTracker(detected).align(detection_cloud, sensor);
+  ASSERT_TRUE(raw.valid) << raw.reason;
+  EXPECT_GT(raw.correction_m.y(), 0.01);
+  // When the facade is referenced on its detection cloud
+  double shift = 0.0;
+  std::string reason = "not cleared";
+  const FacadeFit referenced = facadeReferencedOnCloud(detected, detection_cloud, sensor,
+                                                       StructureTrackerConfig(), &shift, &reason);
+  EXPECT_TRUE(reason.empty()) << reason;
+  // Then it moved along its normal only, towards the sensor, by what the tracker measured
+  EXPECT_NEAR(shift, raw.correction_m.y(), 0.01);
+  EXPECT_NEAR(referenced.centre_m.y(), 4.0 - shift, 1e-9);
+  EXPECT_NEAR(referenced.centre_m.x(), 0.0, 1e-9);
+  EXPECT_NEAR(referenced.centre_m.z(), 2.5, 1e-9);
+  EXPECT_NEAR(referenced.distance_m, 4.0 - shift, 1e-9);
+  EXPECT_EQ(referenced.normal, detected.normal);
+  EXPECT_EQ(referenced.width_m, detected.width_m);
+  const StructureTracker tracker(referenced);
+  // the detection cloud needs no correction any more
+  const StructureAlignment again = tracker.align(detection_cloud, sensor);
+  ASSERT_TRUE(again.valid) << again.reason;
+  EXPECT_NEAR(again.correction_m.y(), 0.0, 0.002);
+  // another view of the same facade from the true pose (another stretch of it, other noise)
+  // needs none either, and one through an estimate 5 cm off gives the drift back
+  const StructureAlignment other =
+      tracker.align(facadeWithRelief(Eigen::Vector3d::Zero(), -1.0, 5.0, 8), sensor);
+  ASSERT_TRUE(other.valid) << other.reason;
+  EXPECT_NEAR(other.correction_m.y(), 0.0, 0.005);
+  const Eigen::Vector3d drift(0.0, -0.05, 0.0);
+  const StructureAlignment drifted = tracker.align(facadeWithRelief(drift, -1.0, 5.0, 9), sensor);
+  ASSERT_TRUE(drifted.valid) << drifted.reason;
+  EXPECT_NEAR(drifted.correction_m.y(), -drift.y(), 0.015);
+  // while the detector's plane puts every such fix off by the relief's centre
+  const StructureAlignment raw_other = StructureTracker(detected).align(
+      facadeWithRelief(Eigen::Vector3d::Zero(), -1.0, 5.0, 8), sensor);
+  ASSERT_TRUE(raw_other.valid) << raw_other.reason;
+  EXPECT_GT(std::abs(raw_other.correction_m.y()), 0.01);
+
+  // A detection cloud with nothing on the facade: the facade stays as detected, and why
+  const std::vector<Eigen::Vector3d> nothing(10, Eigen::Vector3d(0.0, 1.0, 2.0));
+  const FacadeFit unmoved =
+      facadeReferencedOnCloud(detected, nothing, sensor, StructureTrackerConfig(), &shift, &reason);
+  EXPECT_EQ(unmoved.centre_m, detected.centre_m);
+  EXPECT_EQ(shift, 0.0);
+  EXPECT_NE(reason.find("min_points"), std::string::npos) << reason;
+}
+
+TEST(StructureTracker, AFacadesGateFollowsTheFitSoThatADriftIsMeasuredInFull)
+{
+  // Given a front of which a third lies on its plane (the beam) and the rest spreads evenly over
+  // 35 cm either side of it (columns, a railing, what stands behind), seen through an estimate
+  // off by a drift
+  FacadeFit facade;
+  facade.centre_m = Eigen::Vector3d(0.0, 4.0, 2.5);
+  facade.normal = Eigen::Vector3d(0.0, -1.0, 0.0);
+  facade.u1 = Eigen::Vector3d(1.0, 0.0, 0.0);
+  facade.width_m = 6.0;
+  facade.height_m = 3.0;
+  facade.quality.rms_residual_m = 0.2;  // as such a front fits
+  const Eigen::Vector3d sensor(0.0, 0.0, 2.0);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> depth(-0.35, 0.35);
+  std::vector<Eigen::Vector3d> truth;
+  for (double x = -3.0; x <= 3.0; x += 0.05)
+    for (double z = 1.0; z <= 4.0; z += 0.05)
+      truth.emplace_back(x, 4.0 + (std::fmod(z, 0.15) < 0.05 ? 0.0 : depth(rng)), z);
+  for (const double drift_y : {-0.15, 0.15, -0.05})
+  {
+    std::vector<Eigen::Vector3d> seen_points = truth;
+    for (Eigen::Vector3d& p : seen_points)
+      p.y() += drift_y;
+    // When the gate follows the fit (the default), the fix gives the drift back
+    const StructureAlignment followed = StructureTracker(facade).align(seen_points, sensor);
+    ASSERT_TRUE(followed.valid) << followed.reason;
+    // (measured: 99-101 % of it; 84-90 % with a fixed gate)
+    EXPECT_NEAR(followed.correction_m.y(), -drift_y, 0.005) << "drift " << drift_y;
+    // while a gate fixed about the estimate loses the relief on one side and measures a fraction
+    StructureTrackerConfig fixed_gate;
+    fixed_gate.facade_gate_follows_fit = false;
+    const StructureAlignment fixed =
+        StructureTracker(facade, fixed_gate).align(seen_points, sensor);
+    ASSERT_TRUE(fixed.valid) << fixed.reason;
+    EXPECT_LT(std::abs(fixed.correction_m.y()), 0.93 * std::abs(drift_y)) << "drift " << drift_y;
+  }
+  // On the true pose both say nothing is off
+  const StructureAlignment on_truth = StructureTracker(facade).align(truth, sensor);
+  ASSERT_TRUE(on_truth.valid) << on_truth.reason;
+  EXPECT_NEAR(on_truth.correction_m.y(), 0.0, 0.01);
+}
+
+TEST(StructureTracker, AnAnchoredFacadeFacesAlongThePlannedPlane)
+{
+  // Given a facade truly along x at y = 4, seen from its west end with its heading 0.7 deg off
+  // (as one view of the mezzanine's front gave), and the MAV at its east end, 15 m along
+  const double off_rad = 0.7 * 3.14159265358979323846 / 180.0;
+  FacadeFit seen_fit;
+  seen_fit.centre_m = Eigen::Vector3d(-5.0, 4.0, 2.5);
+  seen_fit.normal = Eigen::Vector3d(std::sin(off_rad), -std::cos(off_rad), 0.0);
+  seen_fit.u1 = Eigen::Vector3d::UnitZ().cross(seen_fit.normal);
+  seen_fit.width_m = 9.0;
+  seen_fit.height_m = 4.0;
+  StructureTrackerConfig config;
+  config.facade_margin_m = 10.0;
+  std::vector<Eigen::Vector3d> east_end;
+  for (double x = 7.0; x <= 12.0; x += 0.05)
+    for (double z = 1.0; z <= 4.0; z += 0.05)
+      east_end.emplace_back(x, 4.0, z);
+  const Eigen::Vector3d sensor(9.5, 0.0, 2.0);
+  // the seen heading puts the facade there 18 cm deep: a fix on the true pose says 18 cm
+  const StructureAlignment on_seen = StructureTracker(seen_fit, config).align(east_end, sensor);
+  ASSERT_TRUE(on_seen.valid) << on_seen.reason;
+  EXPECT_GT(std::abs(on_seen.correction_m.y()), 0.15);
+  // When it is turned to face along the planned plane's normal (u1 x u2 of the plan: -y)
+  std::string reason = "not cleared";
+  const FacadeFit turned =
+      facadeParallelTo(seen_fit, Eigen::Vector3d(0.0, -1.0, 0.0), 0.1, &reason);
+  EXPECT_TRUE(reason.empty()) << reason;
+  // Then it turned about its centre, u1 x z still its normal, and the fix there is nil
+  EXPECT_NEAR((turned.normal - Eigen::Vector3d(0.0, -1.0, 0.0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((turned.u1.cross(Eigen::Vector3d::UnitZ()) - turned.normal).norm(), 0.0, 1e-12);
+  EXPECT_EQ(turned.centre_m, seen_fit.centre_m);
+  EXPECT_EQ(turned.width_m, seen_fit.width_m);
+  const StructureAlignment on_plan = StructureTracker(turned, config).align(east_end, sensor);
+  ASSERT_TRUE(on_plan.valid) << on_plan.reason;
+  EXPECT_NEAR(on_plan.correction_m.y(), 0.0, 1e-3);
+
+  // A plan facing elsewhere than the facade (beyond the angle allowed), or not horizontal:
+  // the facade keeps its seen heading, and why
+  const FacadeFit kept = facadeParallelTo(seen_fit, Eigen::Vector3d(1.0, -1.0, 0.0), 0.1, &reason);
+  EXPECT_EQ(kept.normal, seen_fit.normal);
+  EXPECT_NE(reason.find("deg off the planned plane"), std::string::npos) << reason;
+  facadeParallelTo(seen_fit, Eigen::Vector3d(0.0, 0.0, 1.0), 0.1, &reason);
+  EXPECT_NE(reason.find("not horizontal"), std::string::npos) << reason;
 }
 
 TEST(StructureTracker, TheFloorAndOtherStructuresDoNotPullTheFix)

@@ -59,6 +59,13 @@ struct StructureTrackerConfig
   // not one flat face (a mezzanine's beam, columns and railing) fits no better in flight than
   // when it was found. (A pillar's section is modelled: max_rms_m.)
   double max_rms_detection_ratio = 1.3;
+  // A facade's gate follows the fit: at each iteration the points within gate_m of the model
+  // moved by the correction so far (of those within gate_m + max_correction_m of it at the
+  // estimate). A gate fixed about the estimate takes in the relief on the side the points moved
+  // to and loses it on the other: on the mezzanine's front a fix then measured 53-92 % of a drift
+  // of 8 cm and ever less of a larger one, and the estimator, which takes a fix for all of it,
+  // settled wherever a view's error put it (a plane flight went 16 cm off with fixes agreeing).
+  bool facade_gate_follows_fit = true;
 };
 
 // Empty when valid; otherwise names the first bad field.
@@ -126,6 +133,35 @@ private:
 // before the accept too; tracking the seen one only holds the estimate where it was then.
 FacadeFit facadeAnchoredOnPlan(const FacadeFit& seen, const Eigen::Vector3d& surface_point_M,
                                double standoff_m, double* shift_m);
+
+// The facade turned about its centre to face along `normal` (horizontal; the planned plane's,
+// from the facade towards the MAV). A facade's heading from one view is uncertain by tenths of
+// a degree (0.1-0.9 deg on the mezzanine's front, 9 m of it seen from 4 m), and a fix far along
+// it carries that times the distance: 0.7 deg over the 15 m to the plane mission's far end put
+// the tracked front 18 cm deep there, and the estimate with it. An anchored facade is the one
+// the plan was drawn parallel to: its heading is the plan's. Returns `seen` unchanged, with
+// `reason` (may be null) saying why, when `normal` is not horizontal or the two differ by more
+// than `max_angle_rad` (then the plan is not of this facade); `reason` is cleared otherwise.
+FacadeFit facadeParallelTo(const FacadeFit& seen, const Eigen::Vector3d& normal,
+                           double max_angle_rad, std::string* reason);
+
+// The facade as the tracker sees it: the detector places a facade on its front layer (RANSAC on
+// the layer it chose), the tracker on the Huber centre of everything within gate_m of it. On a
+// facade that is not one flat face (a mezzanine's beam, columns, railing and what stands on
+// them, spread over +-0.3 m) the two disagree by centimetres on the very same cloud (2.1 cm on
+// the mezzanine's front from the hover), and tracking the detector's plane would hold the
+// estimate that far off from the first fix on. Returns `facade` moved along its normal so that
+// the tracker aligns `points_M` (the cloud it was detected in, in map) with no correction, i.e.
+// the structure the tracker measures later views against is the one it measured in that view.
+// The fit is repeated (the gate follows the moved facade) until it moves less than 1 mm, at
+// most three times. `shift_m` (may be null): how far it moved along its normal (> 0: towards
+// the sensor). When the cloud gives no valid alignment the facade is returned unmoved and
+// `reason` (may be null) says why; otherwise `reason` is cleared.
+FacadeFit facadeReferencedOnCloud(const FacadeFit& facade,
+                                  const std::vector<Eigen::Vector3d>& points_M,
+                                  const Eigen::Vector3d& sensor_M,
+                                  const StructureTrackerConfig& config, double* shift_m,
+                                  std::string* reason);
 
 }  // namespace detection
 }  // namespace surface_teleop

@@ -13,6 +13,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <string>
+#include <vector>
 
 namespace surface_teleop
 {
@@ -37,6 +38,13 @@ struct CylinderDetectorParams
   // (plane_standoff_m, or the Accept's stand-off, behind the controller's reference), which
   // corrects the drift since take-off; false: where it was seen, which only holds it.
   bool anchor_on_plan = false;
+  // With accept_sets_surface false and a facade: track it facing along the planned plane's
+  // normal (the controller's surface in use, read from <controller_node>/surface at the
+  // accept), not along the one seen: one view's heading is off by tenths of a degree, which a
+  // fix far along the facade multiplies by its distance (detection::facadeParallelTo). The
+  // seen heading is kept when the two differ by more than plan_max_angle_deg.
+  bool anchor_parallel_to_plan = false;
+  double plan_max_angle_deg = 5.0;
   double tf_timeout_s = 0.2;
   std::string map_frame = "map";
   std::string points_topic = "/stereo/points";
@@ -51,6 +59,10 @@ struct CylinderDetectorParams
   bool track_accepted_structure = true;
   std::string base_frame = "base_link";
   std::string position_fix_topic = "/structure/position_fix";
+  // An accepted facade is tracked where the tracker itself places it in the cloud it was
+  // detected in (detection::facadeReferencedOnCloud), not on the detector's front layer: the
+  // two differ by centimetres on a facade with relief, which every fix would carry.
+  bool reference_facade_on_detection = true;
   detection::StructureTracker::Config tracker;
 };
 
@@ -72,6 +84,21 @@ detection::StructureTracker toStructureTracker(const SurfaceCandidate& candidate
 // which also gives `shift_m`.
 SurfaceCandidate anchoredOnPlan(const SurfaceCandidate& facade, const Eigen::Vector3d& reference_M,
                                 double standoff_m, double* shift_m);
+
+// A facade candidate turned about its centre to face along `normal` (the planned plane's):
+// detection::facadeParallelTo, which gives `reason` when it is left as it is. Any other
+// candidate is returned as it is, with a reason.
+SurfaceCandidate parallelTo(const SurfaceCandidate& facade, const Eigen::Vector3d& normal,
+                            double max_angle_rad, std::string* reason);
+
+// `tracked` (a facade candidate: as seen, or anchored on the plan) moved along its normal by
+// what detection::facadeReferencedOnCloud moves `seen`, the facade as detected, on its own
+// cloud (map frame); `shift_m` and `reason` as there. Any other candidate is returned as it is.
+SurfaceCandidate referencedOnCloud(const SurfaceCandidate& tracked, const SurfaceCandidate& seen,
+                                   const std::vector<Eigen::Vector3d>& cloud_M,
+                                   const Eigen::Vector3d& sensor_M,
+                                   const detection::StructureTracker::Config& config,
+                                   double* shift_m, std::string* reason);
 
 // The SetSurface request of a candidate at `standoff_m` (> 0); empty message on success, else
 // why the candidate cannot be set (no structure, poor fit, bad stand-off).
