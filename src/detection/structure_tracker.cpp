@@ -184,15 +184,11 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
       kept.push_back(used[static_cast<std::size_t>(i * step)]);
     used.swap(kept);
   }
-  // Within the gate about the model moved by t (the facade's gate following the fit).
-  const auto inGate = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& t)
-  {
-    Eigen::Vector3d g;
-    return !regate || std::abs(signedDistance(p + t, &g)) <= config_.gate_m;
-  };
-  out.points = static_cast<std::size_t>(
-      std::count_if(used.begin(), used.end(),
-                    [&](const Eigen::Vector3d& p) { return inGate(p, Eigen::Vector3d::Zero()); }));
+  // Within the gate at the estimate (the facade's pre-gate took more).
+  out.points = static_cast<std::size_t>(std::count_if(
+      used.begin(), used.end(),
+      [&](const Eigen::Vector3d& p)
+      { return !regate || std::abs(signedDistance(p, &gradient)) <= config_.gate_m; }));
   if (out.points < config_.min_points)
   {
     std::ostringstream reason;

@@ -133,9 +133,7 @@ private:
     candidate_cloud_M_.clear();
     if (result.facade && params_.reference_facade_on_detection)
     {
-      candidate_cloud_M_.reserve(cloud_M_.size());
-      for (const pcl::PointXYZ& p : cloud_M_)
-        candidate_cloud_M_.emplace_back(p.x, p.y, p.z);
+      candidate_cloud_M_.swap(cloud_M_);  // kept as it is; read once, on Accept
       candidate_sensor_M_ = sensor_M_;
     }
     clearAccumulation();
@@ -327,16 +325,20 @@ private:
   // The accepted facade moved to where the tracker places it in the cloud it was detected in.
   void referenceFacade(const SurfaceCandidate& seen)
   {
+    std::vector<Eigen::Vector3d> cloud_M;
+    cloud_M.reserve(candidate_cloud_M_.size());
+    for (const pcl::PointXYZ& p : candidate_cloud_M_)
+      cloud_M.emplace_back(p.x, p.y, p.z);
+    pcl::PointCloud<pcl::PointXYZ>().swap(candidate_cloud_M_);  // not needed after the Accept
     double shift_m = 0.0;
     std::string reason;
-    tracked_ = ros_glue::referencedOnCloud(tracked_, seen, candidate_cloud_M_, candidate_sensor_M_,
+    tracked_ = ros_glue::referencedOnCloud(tracked_, seen, cloud_M, candidate_sensor_M_,
                                            params_.tracker, &shift_m, &reason);
     if (reason.empty())
       ROS_INFO(
           "cylinder_detector: the facade tracked %.1f cm %s the detected front layer (where "
           "the tracker places it in its detection cloud of %zu points)",
-          100.0 * std::abs(shift_m), shift_m >= 0.0 ? "in front of" : "behind",
-          candidate_cloud_M_.size());
+          100.0 * std::abs(shift_m), shift_m >= 0.0 ? "in front of" : "behind", cloud_M.size());
     else
       ROS_WARN(
           "cylinder_detector: the facade tracked where it was detected: its detection cloud "
@@ -449,7 +451,7 @@ private:
   Eigen::Vector3d reference_M_ = Eigen::Vector3d::Zero();  // the controller's reference
   bool accepted_ = false;
   SurfaceCandidate candidate_;
-  std::vector<Eigen::Vector3d> candidate_cloud_M_;  // the facade candidate's detection cloud
+  pcl::PointCloud<pcl::PointXYZ> candidate_cloud_M_;  // the facade candidate's detection cloud
   Eigen::Vector3d candidate_sensor_M_ = Eigen::Vector3d::Zero();
   SurfaceCandidate tracked_;  // the accepted structure, as tracked (anchor_on_plan: moved)
 };

@@ -160,6 +160,21 @@ TEST(StructureTracker, AFacadeAnchoredOnThePlanCorrectsTheDriftBeforeTheAccept)
   EXPECT_NEAR(held.correction_m.y(), 0.0, 1e-3);
 }
 
+// A facade along x at y = 4 facing -y (towards the MAV on y = 0), 6 m x 3 m about z = 2.5, whose
+// detection fitted with `rms_m` (its relief).
+FacadeFit facadeAtY4(double rms_m)
+{
+  FacadeFit facade;
+  facade.centre_m = Eigen::Vector3d(0.0, 4.0, 2.5);
+  facade.normal = Eigen::Vector3d(0.0, -1.0, 0.0);
+  facade.u1 = Eigen::Vector3d(1.0, 0.0, 0.0);
+  facade.width_m = 6.0;
+  facade.height_m = 3.0;
+  facade.distance_m = 4.0;
+  facade.quality.rms_residual_m = rms_m;
+  return facade;
+}
+
 // A facade with relief, as the mezzanine's front: a beam on the detected plane y = 4 and, within
 // the gate, parts 12 cm in front of it (a railing, the goods on the deck's edge) and 20 cm behind
 // it (the columns' sides), unevenly: their Huber centre is not the plane.
@@ -184,14 +199,7 @@ TEST(StructureTracker, AFacadeWithReliefIsTrackedWhereTheTrackerSeesItInItsDetec
 {
   // Given the detector's plane on the beam (y = 4) and the cloud it was found in, seen from the
   // true pose
-  FacadeFit detected;
-  detected.centre_m = Eigen::Vector3d(0.0, 4.0, 2.5);
-  detected.normal = Eigen::Vector3d(0.0, -1.0, 0.0);
-  detected.u1 = Eigen::Vector3d(1.0, 0.0, 0.0);
-  detected.width_m = 6.0;
-  detected.height_m = 3.0;
-  detected.distance_m = 4.0;
-  detected.quality.rms_residual_m = 0.08;  // the relief, as the mezzanine's front fits
+  const FacadeFit detected = facadeAtY4(0.08);  // the relief, as the mezzanine's front fits
   const Eigen::Vector3d sensor(0.0, 0.0, 2.0);
   const std::vector<Eigen::Vector3d> detection_cloud =
       facadeWithRelief(Eigen::Vector3d::Zero(), -3.0, 3.0, 7);
@@ -249,13 +257,7 @@ TEST(StructureTracker, AFacadesGateFollowsTheFitSoThatADriftIsMeasuredInFull)
   // Given a front of which a third lies on its plane (the beam) and the rest spreads evenly over
   // 35 cm either side of it (columns, a railing, what stands behind), seen through an estimate
   // off by a drift
-  FacadeFit facade;
-  facade.centre_m = Eigen::Vector3d(0.0, 4.0, 2.5);
-  facade.normal = Eigen::Vector3d(0.0, -1.0, 0.0);
-  facade.u1 = Eigen::Vector3d(1.0, 0.0, 0.0);
-  facade.width_m = 6.0;
-  facade.height_m = 3.0;
-  facade.quality.rms_residual_m = 0.2;  // as such a front fits
+  const FacadeFit facade = facadeAtY4(0.2);  // as such a front fits
   const Eigen::Vector3d sensor(0.0, 0.0, 2.0);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> depth(-0.35, 0.35);
