@@ -35,3 +35,5 @@ tracker:
   facade_min_std_m: 0.03       # a facade's fix: 2.8 cm RMS measured on the mezzanine's front
   max_correction_m: 0.25
   max_rms_m: 0.06
+  facade_max_incidence_deg: 35.0   # a facade's points seen more obliquely (from above) are left out
+  facade_heading_std_deg: 0.5      # the heading error a facade's fix allows for (its lateral lever)

@@ -16,6 +16,8 @@ namespace detection
 {
 namespace
 {
+constexpr double kPi = 3.14159265358979323846;
+
 void requireValid(const StructureTrackerConfig& config)
 {
   const std::string reason = validate(config);
@@ -44,7 +46,9 @@ std::string validate(const StructureTrackerConfig& c)
       .positive("max_correction_m", c.max_correction_m)
       .require(c.max_correction_m < c.gate_m, "max_correction_m must be below gate_m")
       .positive("max_rms_m", c.max_rms_m)
-      .nonNegative("max_rms_detection_ratio", c.max_rms_detection_ratio);
+      .nonNegative("max_rms_detection_ratio", c.max_rms_detection_ratio)
+      .inRange("facade_max_incidence_deg", c.facade_max_incidence_deg, 1.0, 90.0)
+      .inRange("facade_heading_std_deg", c.facade_heading_std_deg, 0.0, 10.0);
   return check.error();
 }
 
@@ -166,12 +170,23 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
   std::vector<Eigen::Vector3d> used;
   used.reserve(points_M.size());
   const double max_range_sq = config_.max_range_m * config_.max_range_m;
+  // A facade's points seen obliquely (from above) are left out: cos of the largest incidence.
+  const double min_cos_incidence =
+      shape_ == Shape::kFacade && config_.facade_max_incidence_deg < 90.0
+          ? std::cos(config_.facade_max_incidence_deg * kPi / 180.0)
+          : -1.0;
   Eigen::Vector3d gradient;
+  std::size_t oblique = 0;  // on the structure but seen too obliquely
   for (const Eigen::Vector3d& p : points_M)
   {
-    if (!p.allFinite() || (p - sensor_M).squaredNorm() > max_range_sq || !inExtent(p))
+    if (!p.allFinite() || (p - sensor_M).squaredNorm() > max_range_sq || !inExtent(p) ||
+        std::abs(signedDistance(p, &gradient)) > pre_gate_m)
       continue;
-    if (std::abs(signedDistance(p, &gradient)) <= pre_gate_m)
+    const Eigen::Vector2d sight = (p - sensor_M).head<2>();
+    if (min_cos_incidence > 0.0 &&
+        std::abs(normal_M_.head<2>().dot(sight)) < min_cos_incidence * sight.norm())
+      ++oblique;
+    else
       used.push_back(p);
   }
   if (used.size() > config_.max_points)
@@ -193,6 +208,9 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
   {
     std::ostringstream reason;
     reason << out.points << " points on the structure (min_points " << config_.min_points << ")";
+    if (oblique > 0)
+      reason << ", " << oblique << " more seen more than " << config_.facade_max_incidence_deg
+             << " deg off its normal (facade_max_incidence_deg)";
     out.reason = reason.str();
     return out;
   }
@@ -200,12 +218,12 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
   // Gauss-Newton on the translation t: r_i(t) = sd(p_i + t), d r_i / d t = gradient_i.
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
-  double weighted_sq = 0.0, weight_sum = 0.0;
+  double weighted_sq = 0.0, weight_sum = 0.0, weighted_lever = 0.0;
   for (int iteration = 0; iteration < config_.iterations; ++iteration)
   {
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    weighted_sq = weight_sum = 0.0;
+    weighted_sq = weight_sum = weighted_lever = 0.0;
     std::size_t in_gate = 0;
     for (const Eigen::Vector3d& p : used)
     {
@@ -218,6 +236,7 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
       b -= w * r * gradient;
       weighted_sq += w * r * r;
       weight_sum += w;
+      weighted_lever += w * along_M_.dot(p - sensor_M);
     }
     information = H;
     out.points = in_gate;
@@ -260,6 +279,14 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
     }
   }
   out.covariance = eigen.eigenvectors() * variance.asDiagonal() * eigen.eigenvectors().transpose();
+  if (shape_ == Shape::kFacade)
+  {
+    // A heading error e moves the points across the facade by e times their lateral distance:
+    // the fix is uncertain by that much more across it.
+    out.lateral_lever_m = weighted_lever / std::max(weight_sum, 1e-12);
+    const double heading_m = config_.facade_heading_std_deg * kPi / 180.0 * out.lateral_lever_m;
+    out.covariance += heading_m * heading_m * normal_M_ * normal_M_.transpose();
+  }
 
   std::ostringstream reason;
   reason.precision(3);
@@ -307,9 +334,8 @@ FacadeFit facadeParallelTo(const FacadeFit& seen, const Eigen::Vector3d& normal,
     const Eigen::Vector3d seen_normal = Eigen::Vector3d(seen.normal.x(), seen.normal.y(), 0.0);
     const double angle = std::atan2(seen_normal.cross(planned).norm(), seen_normal.dot(planned));
     if (!(angle <= max_angle_rad))
-      why << "the facade faces " << angle * 180.0 / 3.14159265358979323846
-          << " deg off the planned plane (at most "
-          << max_angle_rad * 180.0 / 3.14159265358979323846 << ")";
+      why << "the facade faces " << angle * 180.0 / kPi << " deg off the planned plane (at most "
+          << max_angle_rad * 180.0 / kPi << ")";
   }
   if (reason)
     *reason = why.str();

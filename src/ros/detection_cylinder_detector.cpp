@@ -84,6 +84,8 @@ void readTrackerConfig(const ParamReader& params, detection::StructureTracker::C
   params.read("tracker/max_rms_m", &c.max_rms_m);
   params.read("tracker/max_rms_detection_ratio", &c.max_rms_detection_ratio);
   params.read("tracker/facade_gate_follows_fit", &c.facade_gate_follows_fit);
+  params.read("tracker/facade_max_incidence_deg", &c.facade_max_incidence_deg);
+  params.read("tracker/facade_heading_std_deg", &c.facade_heading_std_deg);
   const std::string error = detection::validate(c);
   if (!error.empty())
   {

@@ -12,7 +12,8 @@
 //   railing, and the fixes on the detector's plane are off by 3.2 cm RMS, 5.8 cm at worst
 //   (mean +2.0 cm: the tracker's centre of the relief is not the detector's front layer). On
 //   the facade referenced on its detection cloud (where the tracker places it there, as the
-//   node does): mean -0.6 cm, 2.5 cm RMS, 6.3 cm at worst. Each fix claims at least 3 cm
+//   node does): mean -0.7 cm, 2.7 cm RMS, 6.3 cm at worst (its points within 35 deg of its
+//   normal; views turned away in the spins give no fix). Each fix claims at least 3 cm
 //   (tracker/facade_min_std_m). Through a drift of 8 cm a fix measures 80-100 % of it with the
 //   facade's gate following the fit (53-92 % with a gate fixed about the drifted estimate,
 //   which takes in more clutter on one side; its true-pose fixes were 2.2 cm RMS).
@@ -181,8 +182,8 @@ TEST(StructureFixes, TheMezzanineFrontAlongThePlaneMission)
             << 100.0 * on_detected.worst << " cm\n";
   // Every view sees enough of the front for a fix.
   EXPECT_EQ(true_pose.fixes, static_cast<int>(path.size()));
-  // Measured on the referenced facade (moved 2.8 cm): mean -0.6 cm, 2.5 cm RMS, 6.3 cm worst,
-  // 80-100 % of a drift; on the detector's plane mean +2.0 cm, 3.2 cm RMS (the bias every fix
+  // Measured on the referenced facade (moved 3.2 cm): mean -0.7 cm, 2.7 cm RMS, 6.3 cm worst,
+  // 77-100 % of a drift; on the detector's plane mean +2.0 cm, 3.2 cm RMS (the bias every fix
   // carried).
   EXPECT_LT(std::abs(true_pose.mean()), 0.01);
   EXPECT_LT(true_pose.rms(), 0.03);
@@ -190,6 +191,34 @@ TEST(StructureFixes, TheMezzanineFrontAlongThePlaneMission)
   EXPECT_LT(true_pose.rms(), on_detected.rms());
   EXPECT_GT(least_share, 0.7);
   EXPECT_LT(most_share, 1.1);
+
+  // Turned away in the spins (the front only at the image's edge, its lines of sight 50-75 deg
+  // off its normal) there is no fix: without the incidence limit these views gave fixes -3.9,
+  // -7.5, -0.8 and +10.0 cm on the true pose, each claiming 3 cm (facade_max_incidence_deg).
+  StructureTrackerConfig no_limit = config;
+  no_limit.facade_max_incidence_deg = 90.0;
+  const StructureTracker unlimited(referenced, no_limit);
+  double worst_unlimited = 0.0;
+  for (double yaw_deg : {0.0, -15.0, 180.0, 195.0})
+  {
+    const RenderedView view =
+        renderView(kWarehouse, 1, {-1.6, 0.0, 5.6}, yaw_deg * kPi / 180.0, "plane", ++seed);
+    const StructureAlignment fix =
+        tracker.align(seenThrough(view, Eigen::Vector3d::Zero()), view.sensor_M);
+    EXPECT_FALSE(fix.valid) << "a fix " << 100.0 * fix.correction_m.y() << " cm at yaw " << yaw_deg
+                            << " deg";
+    EXPECT_NE(fix.reason.find("facade_max_incidence_deg"), std::string::npos) << fix.reason;
+    const StructureAlignment oblique =
+        unlimited.align(seenThrough(view, Eigen::Vector3d::Zero()), view.sensor_M);
+    if (oblique.valid)
+      worst_unlimited = std::max(worst_unlimited, std::abs(oblique.correction_m.y()));
+    std::cout << "  turned away, yaw " << yaw_deg << " deg: " << fix.reason
+              << "; without the limit "
+              << (oblique.valid ? std::to_string(100.0 * oblique.correction_m.y()) + " cm"
+                                : oblique.reason)
+              << "\n";
+  }
+  EXPECT_GT(worst_unlimited, 0.05);  // what the limit keeps out of the estimate
 }
 
 TEST(StructureFixes, ThePillarAroundTheCylinderMission)

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <random>
 #include <string>
@@ -227,19 +229,21 @@ TEST(StructureTracker, AFacadeWithReliefIsTrackedWhereTheTrackerSeesItInItsDetec
   const StructureAlignment again = tracker.align(detection_cloud, sensor);
   ASSERT_TRUE(again.valid) << again.reason;
   EXPECT_NEAR(again.correction_m.y(), 0.0, 0.002);
-  // another view of the same facade from the true pose (another stretch of it, other noise)
-  // needs none either, and one through an estimate 5 cm off gives the drift back
+  // another view of the same facade from the true pose (another stretch of it, seen from 2 m
+  // along, other noise) needs none either, and one through an estimate 5 cm off gives the drift
+  // back
+  const Eigen::Vector3d along(2.0, 0.0, 2.0);
   const StructureAlignment other =
-      tracker.align(facadeWithRelief(Eigen::Vector3d::Zero(), -1.0, 5.0, 8), sensor);
+      tracker.align(facadeWithRelief(Eigen::Vector3d::Zero(), -1.0, 5.0, 8), along);
   ASSERT_TRUE(other.valid) << other.reason;
   EXPECT_NEAR(other.correction_m.y(), 0.0, 0.005);
   const Eigen::Vector3d drift(0.0, -0.05, 0.0);
-  const StructureAlignment drifted = tracker.align(facadeWithRelief(drift, -1.0, 5.0, 9), sensor);
+  const StructureAlignment drifted = tracker.align(facadeWithRelief(drift, -1.0, 5.0, 9), along);
   ASSERT_TRUE(drifted.valid) << drifted.reason;
   EXPECT_NEAR(drifted.correction_m.y(), -drift.y(), 0.015);
   // while the detector's plane puts every such fix off by the relief's centre
   const StructureAlignment raw_other = StructureTracker(detected).align(
-      facadeWithRelief(Eigen::Vector3d::Zero(), -1.0, 5.0, 8), sensor);
+      facadeWithRelief(Eigen::Vector3d::Zero(), -1.0, 5.0, 8), along);
   ASSERT_TRUE(raw_other.valid) << raw_other.reason;
   EXPECT_GT(std::abs(raw_other.correction_m.y()), 0.01);
 
@@ -334,6 +338,89 @@ TEST(StructureTracker, AnAnchoredFacadeFacesAlongThePlannedPlane)
   EXPECT_NE(reason.find("not horizontal"), std::string::npos) << reason;
 }
 
+// A flat facade's points at y = 4 between x0 and x1, z 1-4 m, through `drift`.
+std::vector<Eigen::Vector3d> flatFacade(double x0, double x1, const Eigen::Vector3d& drift)
+{
+  std::vector<Eigen::Vector3d> points;
+  for (double x = x0; x <= x1; x += 0.05)
+    for (double z = 1.0; z <= 4.0; z += 0.05)
+      points.push_back(Eigen::Vector3d(x, 4.0, z) + drift);
+  return points;
+}
+
+TEST(StructureTracker, AFacadeSeenObliquelyGivesNoFixAndSaysWhy)
+{
+  // Given a facade 4 m ahead, seen from 6 m along it (a view turned away from it in a spin):
+  // every point's line of sight is 37-66 deg off its normal
+  const FacadeFit facade = facadeAtY4(0.0);
+  const std::vector<Eigen::Vector3d> points = flatFacade(-3.0, 3.0, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d aside(-6.0, 0.0, 2.0);
+  // Then with the default limit (35 deg) there is no fix, and the reason says why
+  const StructureAlignment oblique = StructureTracker(facade).align(points, aside);
+  EXPECT_FALSE(oblique.valid);
+  EXPECT_NE(oblique.reason.find("facade_max_incidence_deg"), std::string::npos) << oblique.reason;
+  // while without a limit those points give one
+  StructureTrackerConfig limit;
+  limit.max_points = 100000;  // all points counted
+  StructureTrackerConfig no_limit = limit;
+  no_limit.facade_max_incidence_deg = 90.0;
+  EXPECT_TRUE(StructureTracker(facade, no_limit).align(points, aside).valid);
+  // And a frontal view uses the points within 35 deg only (|x| <= 2.8 m at 4 m), still a fix
+  const Eigen::Vector3d front(0.0, 0.0, 2.0);
+  const StructureAlignment frontal = StructureTracker(facade, limit).align(points, front);
+  ASSERT_TRUE(frontal.valid) << frontal.reason;
+  const StructureAlignment all = StructureTracker(facade, no_limit).align(points, front);
+  EXPECT_LT(frontal.points, all.points);
+  EXPECT_GT(frontal.points, 0.8 * all.points);
+}
+
+TEST(StructureTracker, AFacadeFixAllowsForTheHeadingErrorOfAViewToOneSide)
+{
+  // Given a flat facade whose fixes claim little beyond the heading's share
+  StructureTrackerConfig config;
+  config.facade_min_std_m = 0.005;
+  config.min_std_m = 0.005;
+  config.facade_heading_std_deg = 0.5;
+  const StructureTracker tracker(facadeAtY4(0.0), config);
+  const Eigen::Vector3d sensor(0.0, 0.0, 2.0);
+  const double heading_rad = 0.5 * 3.14159265358979323846 / 180.0;
+  const Eigen::Matrix3d turned =
+      Eigen::AngleAxisd(heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (const auto& stretch : {std::make_pair(-2.0, 2.0), std::make_pair(0.5, 2.5)})
+  {
+    // When the camera sees it in front (x from -2 to 2 m) or to one side (0.5 to 2.5 m)
+    const std::vector<Eigen::Vector3d> points =
+        flatFacade(stretch.first, stretch.second, Eigen::Vector3d::Zero());
+    const StructureAlignment fix = tracker.align(points, sensor);
+    ASSERT_TRUE(fix.valid) << fix.reason;
+    // and the estimate's heading is 0.5 deg off (the cloud turned about the camera)
+    std::vector<Eigen::Vector3d> through_heading;
+    for (const Eigen::Vector3d& p : points)
+      through_heading.push_back(sensor + turned * (p - sensor));
+    const StructureAlignment off = tracker.align(through_heading, sensor);
+    ASSERT_TRUE(off.valid) << off.reason;
+    const double moved = std::abs(off.correction_m.y() - fix.correction_m.y());
+    const double std_across = std::sqrt(fix.covariance(1, 1));
+    const double lever = 0.5 * (stretch.first + stretch.second);
+    EXPECT_NEAR(std::abs(fix.lateral_lever_m), lever, 0.05);  // signed along n x z
+    if (lever == 0.0)
+    {
+      // Then in front the heading error moves the fix by nothing and it claims its floor
+      EXPECT_LT(moved, 0.001);
+      EXPECT_NEAR(std_across, 0.005, 1e-4);
+    }
+    else
+    {
+      // and to one side it moves it by the heading times the lever (1.3 cm), which the fix
+      // allows for: its std across the facade is the floor and that in quadrature
+      EXPECT_NEAR(moved, heading_rad * lever, 0.1 * heading_rad * lever);
+      EXPECT_NEAR(std_across, std::hypot(0.005, heading_rad * lever), 1e-4);
+    }
+    // Along and up it the fix says nothing more than before
+    EXPECT_GT(std::sqrt(fix.covariance(0, 0)), 1.0);
+  }
+}
+
 TEST(StructureTracker, TheFloorAndOtherStructuresDoNotPullTheFix)
 {
   const StructureTracker tracker(squarePillar());
@@ -395,6 +482,12 @@ TEST(StructureTracker, ValidatesItsConfigAndModel)
   c = StructureTrackerConfig();
   c.point_sigma_m = std::nan("");
   EXPECT_NE(validate(c).find("point_sigma_m"), std::string::npos);
+  c = StructureTrackerConfig();
+  c.facade_max_incidence_deg = 0.0;  // no point could ever be used
+  EXPECT_NE(validate(c).find("facade_max_incidence_deg"), std::string::npos);
+  c = StructureTrackerConfig();
+  c.facade_heading_std_deg = -1.0;
+  EXPECT_NE(validate(c).find("facade_heading_std_deg"), std::string::npos);
   EXPECT_THROW(StructureTracker(squarePillar(), c), std::invalid_argument);
   PillarFit bad = squarePillar();
   bad.side_m = 0.0;

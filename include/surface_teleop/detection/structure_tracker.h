@@ -13,7 +13,9 @@
 // the structure model, on the points within gate_m of it. Its information is the points' normals'
 // scatter; stereo points are not independent (one disparity bias moves a whole face), so at most
 // independent_points of them count, and the result is refused when it moves more than
-// max_correction_m or leaves the points' RMS distance above max_rms_m.
+// max_correction_m or leaves the points' RMS distance above max_rms_m. A facade's points seen
+// obliquely are not used (facade_max_incidence_deg), and its fix allows for the estimate's
+// heading error times the points' mean distance along it from the camera.
 //
 // No ROS. Frames: map (ENU, z up, m). align() is const: thread-safe.
 #pragma once
@@ -66,6 +68,17 @@ struct StructureTrackerConfig
   // of 8 cm and ever less of a larger one, and the estimator, which takes a fix for all of it,
   // settled wherever a view's error put it (a plane flight went 16 cm off with fixes agreeing).
   bool facade_gate_follows_fit = true;
+  // A facade's points seen obliquely are left out: those whose line of sight, seen from above,
+  // is more than this off the facade's normal (deg; 90: none left out). At a grazing angle the
+  // relief shows its sides (a column's flank, not its face), and an error e of the estimate's
+  // heading moves a point at a lateral distance l along the normal by e l: a view turned away in
+  // a spin sees only such points, and its fixes were 5-11 cm off on the mezzanine's front.
+  double facade_max_incidence_deg = 35.0;
+  // The estimate's heading error (deg, 1 sigma) a facade's fix allows for: turned by e about
+  // the sensor, points at a mean lateral distance l (along the facade, from the sensor) move
+  // by e l across it, so a view that sees the facade to one side claims that much less (a
+  // frontal view, with l near 0, none). 0: not allowed for.
+  double facade_heading_std_deg = 0.5;
 };
 
 // Empty when valid; otherwise names the first bad field.
@@ -83,6 +96,9 @@ struct StructureAlignment
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
   int observed_directions = 0;
   double rms_m = 0.0;  // of the used points' distances to the model, after the fit
+  // A facade's: the used points' mean distance from the sensor along the facade (m, signed),
+  // the lever of a heading error (facade_heading_std_deg). 0 for a pillar.
+  double lateral_lever_m = 0.0;
 };
 
 class StructureTracker
