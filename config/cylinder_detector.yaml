@@ -24,6 +24,8 @@ track_accepted_structure: true
 base_frame: base_link
 position_fix_topic: /structure/position_fix
 reference_facade_on_detection: true  # track a facade where the tracker places it in its detection cloud
+reference_facade_views: 15           # ... at the median of its views' offsets of the fit from the front layer
+reference_facade_spacing_m: 1.0      # ... each view's camera this far from the others'
 tracker:
   gate_m: 0.3                  # points farther from the structure are something else
   max_range_m: 8.0
@@ -37,3 +39,5 @@ tracker:
   max_rms_m: 0.06
   facade_max_incidence_deg: 35.0   # a facade's points seen more obliquely (from above) are left out
   facade_heading_std_deg: 0.5      # the heading error a facade's fix allows for (its lateral lever)
+  facade_layer_band_m: 0.075       # a facade's front layer in each view (2.5 sigma of a point's noise)
+  facade_front_layer_share: 0.3

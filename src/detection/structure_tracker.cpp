@@ -7,8 +7,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace surface_teleop
 {
@@ -48,12 +52,51 @@ std::string validate(const StructureTrackerConfig& c)
       .positive("max_rms_m", c.max_rms_m)
       .nonNegative("max_rms_detection_ratio", c.max_rms_detection_ratio)
       .inRange("facade_max_incidence_deg", c.facade_max_incidence_deg, 1.0, 90.0)
-      .inRange("facade_heading_std_deg", c.facade_heading_std_deg, 0.0, 10.0);
+      .inRange("facade_heading_std_deg", c.facade_heading_std_deg, 0.0, 10.0)
+      .positive("facade_layer_band_m", c.facade_layer_band_m)
+      .require(c.facade_layer_band_m < c.gate_m, "facade_layer_band_m must be below gate_m")
+      .require(c.facade_front_layer_share > 0.0 && c.facade_front_layer_share <= 1.0,
+               "facade_front_layer_share must be in (0, 1]");
   return check.error();
 }
 
 namespace
 {
+// The front layer of a facade's points, from their distances to the model (> 0 towards the
+// sensor, all within +-gate_m): StructureTrackerConfig::facade_layer_band_m.
+double frontLayerOf(std::vector<double> distances, double gate_m, double band_m, double min_share)
+{
+  const double bin_m = band_m / 3.0;
+  const auto bins = static_cast<std::size_t>(std::ceil(2.0 * gate_m / bin_m)) + 1;
+  std::vector<double> counts(bins, 0.0);
+  // Bin 0 is the front (+gate_m), the last one the back.
+  const auto binOf = [&](double d)
+  { return std::min(bins - 1, static_cast<std::size_t>(std::max(0.0, (gate_m - d) / bin_m))); };
+  for (double d : distances)
+    counts[binOf(d)] += 1.0;
+  // Smoothed lightly (1 2 1): a layer's noise spreads it over a few bins, and two layers a band
+  // apart (a beam and the columns behind it) keep a valley between them.
+  std::vector<double> smooth(bins, 0.0);
+  for (std::size_t i = 0; i < bins; ++i)
+    smooth[i] =
+        2.0 * counts[i] + (i > 0 ? counts[i - 1] : 0.0) + (i + 1 < bins ? counts[i + 1] : 0.0);
+  const double peak = *std::max_element(smooth.begin(), smooth.end());
+  std::size_t front = 0;
+  while (front < bins && smooth[front] < min_share * peak)
+    ++front;
+  while (front + 1 < bins && smooth[front + 1] > smooth[front])
+    ++front;
+  const double front_m = gate_m - (static_cast<double>(front) + 0.5) * bin_m;
+  const auto end = std::remove_if(distances.begin(), distances.end(),
+                                  [&](double d) { return std::abs(d - front_m) > 0.5 * band_m; });
+  distances.erase(end, distances.end());
+  if (distances.empty())
+    return front_m;
+  const auto middle = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2);
+  std::nth_element(distances.begin(), middle, distances.end());
+  return *middle;
+}
+
 double maxRmsOf(const StructureTrackerConfig& c, const FitQuality& detection)
 {
   const double detected = std::isfinite(detection.rms_residual_m) ? detection.rms_residual_m : 0.0;
@@ -286,6 +329,18 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
     out.lateral_lever_m = weighted_lever / std::max(weight_sum, 1e-12);
     const double heading_m = config_.facade_heading_std_deg * kPi / 180.0 * out.lateral_lever_m;
     out.covariance += heading_m * heading_m * normal_M_ * normal_M_.transpose();
+    std::vector<double> distances;
+    distances.reserve(used.size());
+    for (const Eigen::Vector3d& p : used)
+    {
+      const double r = signedDistance(p + t, &gradient);
+      if (std::abs(r) <= config_.gate_m)
+        distances.push_back(r);
+    }
+    if (!distances.empty())
+      out.front_layer_m =
+          frontLayerOf(std::move(distances), config_.gate_m, config_.facade_layer_band_m,
+                       config_.facade_front_layer_share);
   }
 
   std::ostringstream reason;
@@ -351,10 +406,10 @@ FacadeFit facadeReferencedOnCloud(const FacadeFit& facade,
                                   const std::vector<Eigen::Vector3d>& points_M,
                                   const Eigen::Vector3d& sensor_M,
                                   const StructureTrackerConfig& config, double* shift_m,
-                                  std::string* reason)
+                                  std::string* reason, double* relief_offset_m)
 {
   FacadeFit referenced = facade;
-  double shift = 0.0;
+  double shift = 0.0, relief = std::numeric_limits<double>::quiet_NaN();
   std::string why;
   for (int round = 0; round < 3; ++round)
   {
@@ -364,6 +419,7 @@ FacadeFit facadeReferencedOnCloud(const FacadeFit& facade,
       // Nothing measured on the cloud: the detector's facade as it was.
       referenced = facade;
       shift = 0.0;
+      relief = std::numeric_limits<double>::quiet_NaN();
       why = a.reason;
       break;
     }
@@ -371,6 +427,8 @@ FacadeFit facadeReferencedOnCloud(const FacadeFit& facade,
     // once moved by minus it (along the normal: the only direction a facade's fix observes).
     const Eigen::Vector3d normal = referenced.normal.normalized();
     const double step = -normal.dot(a.correction_m);
+    // The front layer is found about the fitted model, which the step moves the facade onto.
+    relief = -a.front_layer_m;
     referenced.centre_m += step * normal;
     referenced.distance_m -= step;
     shift += step;
@@ -381,7 +439,40 @@ FacadeFit facadeReferencedOnCloud(const FacadeFit& facade,
     *shift_m = shift;
   if (reason)
     *reason = why;
+  if (relief_offset_m)
+    *relief_offset_m = relief;
   return referenced;
+}
+
+FacadeReference::FacadeReference(std::size_t max_views, double min_spacing_m)
+  : max_views_(max_views), min_spacing_m_(min_spacing_m)
+{
+  if (max_views_ == 0)
+    throw std::invalid_argument("facade reference: max_views must be >= 1");
+  if (!(std::isfinite(min_spacing_m_) && min_spacing_m_ >= 0.0))
+    throw std::invalid_argument("facade reference: min_spacing_m must be >= 0");
+}
+
+bool FacadeReference::add(double relief_offset_m, const Eigen::Vector3d& sensor_M)
+{
+  if (complete() || !std::isfinite(relief_offset_m) || !sensor_M.allFinite())
+    return false;
+  for (const Eigen::Vector3d& other : sensors_M_)
+    if ((other - sensor_M).norm() < min_spacing_m_)
+      return false;
+  offsets_m_.push_back(relief_offset_m);
+  sensors_M_.push_back(sensor_M);
+  return true;
+}
+
+double FacadeReference::offset_m() const
+{
+  if (offsets_m_.empty())
+    return std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> sorted = offsets_m_;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t n = sorted.size();
+  return n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
 }
 
 }  // namespace detection

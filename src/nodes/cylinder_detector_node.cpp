@@ -28,6 +28,7 @@
 #include <cmath>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 namespace surface_teleop
 {
@@ -197,6 +198,8 @@ private:
             r < 3 && c < 3 ? a.covariance(r, c) : (r == c ? kUnknownVariance : 0.0);
     fix_pub_.publish(fix);
     ++fixes_published_;
+    if (std::isfinite(a.front_layer_m))
+      refineFacadeReference(-a.front_layer_m, T_M_C.translation());
     ROS_INFO_THROTTLE(10.0,
                       "cylinder_detector: fix from %zu points, correction (%.1f, %.1f) cm along "
                       "%d direction(s), RMS %.1f cm (%u of %u clouds)",
@@ -323,6 +326,12 @@ private:
   }
 
   // The accepted facade moved to where the tracker places it in the cloud it was detected in.
+  // Anchored on the plan, the plan says where its front is, and the facade is placed from there
+  // by how far the tracker's fit lies from the cloud's front layer (then by the median over the
+  // views to come: refineFacadeReference); the detector's plane may lie on any of the relief's
+  // layers (on the mezzanine's front from one hover, on its columns, 7.5 cm behind its beam).
+  // Where it was seen, the facade is where the fit lies in that cloud: its front would come from
+  // one view's front layer, whose error is no smaller than the fit's.
   void referenceFacade(const SurfaceCandidate& seen)
   {
     std::vector<Eigen::Vector3d> cloud_M;
@@ -330,20 +339,57 @@ private:
     for (const pcl::PointXYZ& p : candidate_cloud_M_)
       cloud_M.emplace_back(p.x, p.y, p.z);
     pcl::PointCloud<pcl::PointXYZ>().swap(candidate_cloud_M_);  // not needed after the Accept
-    double shift_m = 0.0;
+    double shift_m = 0.0, relief_m = 0.0;
     std::string reason;
-    tracked_ = ros_glue::referencedOnCloud(tracked_, seen, cloud_M, candidate_sensor_M_,
-                                           params_.tracker, &shift_m, &reason);
-    if (reason.empty())
-      ROS_INFO(
-          "cylinder_detector: the facade tracked %.1f cm %s the detected front layer (where "
-          "the tracker places it in its detection cloud of %zu points)",
-          100.0 * std::abs(shift_m), shift_m >= 0.0 ? "in front of" : "behind", cloud_M.size());
-    else
+    const SurfaceCandidate referenced =
+        ros_glue::referencedOnCloud(tracked_, seen, cloud_M, candidate_sensor_M_, params_.tracker,
+                                    &shift_m, &reason, &relief_m);
+    if (!reason.empty() || !std::isfinite(relief_m))
+    {
       ROS_WARN(
-          "cylinder_detector: the facade tracked where it was detected: its detection cloud "
-          "gave no alignment (%s)",
-          reason.c_str());
+          "cylinder_detector: the facade tracked where it was %s: its detection cloud gave no "
+          "alignment (%s)",
+          anchored_on_plan_ ? "anchored" : "detected", reason.c_str());
+      return;
+    }
+    if (!anchored_on_plan_)
+    {
+      tracked_ = referenced;
+      ROS_INFO(
+          "cylinder_detector: the facade tracked %.1f cm %s the detected plane (where the tracker "
+          "places it in its detection cloud of %zu points)",
+          100.0 * std::abs(shift_m), shift_m >= 0.0 ? "in front of" : "behind", cloud_M.size());
+      return;
+    }
+    front_ = tracked_;
+    tracked_ = ros_glue::movedAlongNormal(front_, relief_m);
+    reference_ = std::make_unique<detection::FacadeReference>(
+        static_cast<std::size_t>(params_.reference_facade_views),
+        params_.reference_facade_spacing_m);
+    reference_->add(relief_m, candidate_sensor_M_);
+    ROS_INFO(
+        "cylinder_detector: the facade tracked %.1f cm %s its planned front (where the tracker's "
+        "fit lies from the front layer of its detection cloud of %zu points; %.1f cm %s the "
+        "detected plane)",
+        100.0 * std::abs(relief_m), relief_m >= 0.0 ? "in front of" : "behind", cloud_M.size(),
+        100.0 * std::abs(shift_m), shift_m >= 0.0 ? "in front of" : "behind");
+  }
+
+  // One more view's offset of the tracker's fit from its front layer, seen from `sensor_M`:
+  // the tracked facade moves to the reference's median from its front.
+  void refineFacadeReference(double relief_offset_m, const Eigen::Vector3d& sensor_M)
+  {
+    if (!reference_ || !reference_->add(relief_offset_m, sensor_M))
+      return;
+    const double offset_m = reference_->offset_m();
+    tracked_ = ros_glue::movedAlongNormal(front_, offset_m);
+    tracker_ = std::make_unique<detection::StructureTracker>(
+        ros_glue::toStructureTracker(tracked_, params_.tracker));
+    ROS_INFO(
+        "cylinder_detector: the facade's reference over %zu of %d views: the relief's fit %.1f "
+        "cm %s the front (median; this view's %.1f cm)",
+        reference_->views(), params_.reference_facade_views, 100.0 * std::abs(offset_m),
+        offset_m >= 0.0 ? "in front of" : "behind", 100.0 * relief_offset_m);
   }
 
   // Accept without a new surface. With anchor_on_plan and a facade, the structure to track is
@@ -381,6 +427,7 @@ private:
       return false;
     }
     tracked_ = planned;
+    anchored_on_plan_ = true;
     out << "anchored on the plan: the facade seen " << 100.0 * shift_m
         << " cm off its planned place along its normal (the drift since take-off), the surface "
            "unchanged";
@@ -453,7 +500,12 @@ private:
   SurfaceCandidate candidate_;
   pcl::PointCloud<pcl::PointXYZ> candidate_cloud_M_;  // the facade candidate's detection cloud
   Eigen::Vector3d candidate_sensor_M_ = Eigen::Vector3d::Zero();
-  SurfaceCandidate tracked_;  // the accepted structure, as tracked (anchor_on_plan: moved)
+  SurfaceCandidate tracked_;       // the accepted structure, as tracked (anchor_on_plan: moved)
+  bool anchored_on_plan_ = false;  // tracked_ placed by the plan (anchor_on_plan)
+  // A facade referenced on its views (reference_facade_views): where its front is, and the
+  // offsets of the tracker's fit from it measured so far.
+  SurfaceCandidate front_;
+  std::unique_ptr<detection::FacadeReference> reference_;
 };
 
 }  // namespace surface_teleop

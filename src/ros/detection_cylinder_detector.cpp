@@ -1,6 +1,7 @@
 #include "surface_teleop/ros/detection_cylinder_detector.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace surface_teleop
@@ -86,6 +87,8 @@ void readTrackerConfig(const ParamReader& params, detection::StructureTracker::C
   params.read("tracker/facade_gate_follows_fit", &c.facade_gate_follows_fit);
   params.read("tracker/facade_max_incidence_deg", &c.facade_max_incidence_deg);
   params.read("tracker/facade_heading_std_deg", &c.facade_heading_std_deg);
+  params.read("tracker/facade_layer_band_m", &c.facade_layer_band_m);
+  params.read("tracker/facade_front_layer_share", &c.facade_front_layer_share);
   const std::string error = detection::validate(c);
   if (!error.empty())
   {
@@ -168,6 +171,8 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   params.read("base_frame", &p.base_frame);
   params.read("position_fix_topic", &p.position_fix_topic);
   params.read("reference_facade_on_detection", &p.reference_facade_on_detection);
+  params.read("reference_facade_views", &p.reference_facade_views);
+  params.read("reference_facade_spacing_m", &p.reference_facade_spacing_m);
   if (p.mode != "cylinder" && p.mode != "plane")
     throw ParameterError("parameter " + params.resolved("mode") + " ('" + p.mode +
                          "') must be 'cylinder' or 'plane'");
@@ -184,6 +189,12 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
         p.plan_max_angle_deg <= 90.0))
     throw ParameterError("parameter " + params.resolved("plan_max_angle_deg") +
                          " must be in [0, 90]");
+  if (p.reference_facade_views < 1 || p.reference_facade_views > 1000)
+    throw ParameterError("parameter " + params.resolved("reference_facade_views") +
+                         " must be in [1, 1000]");
+  if (!(std::isfinite(p.reference_facade_spacing_m) && p.reference_facade_spacing_m >= 0.0))
+    throw ParameterError("parameter " + params.resolved("reference_facade_spacing_m") +
+                         " must be >= 0");
   requirePositive(params, "tf_timeout_s", p.tf_timeout_s);
   requirePositive(params, "set_surface_timeout_s", p.set_surface_timeout_s);
   requireNonEmpty(params, "map_frame", p.map_frame);
@@ -317,21 +328,29 @@ SurfaceCandidate referencedOnCloud(const SurfaceCandidate& tracked, const Surfac
                                    const std::vector<Eigen::Vector3d>& cloud_M,
                                    const Eigen::Vector3d& sensor_M,
                                    const detection::StructureTracker::Config& config,
-                                   double* shift_m, std::string* reason)
+                                   double* shift_m, std::string* reason, double* relief_offset_m)
 {
-  double shift = 0.0;
+  double shift = 0.0, relief = std::numeric_limits<double>::quiet_NaN();
   if (tracked.type == SurfaceCandidate::TYPE_PLANE && seen.type == SurfaceCandidate::TYPE_PLANE)
   {
-    detection::facadeReferencedOnCloud(facadeOf(seen), cloud_M, sensor_M, config, &shift, reason);
+    detection::facadeReferencedOnCloud(facadeOf(seen), cloud_M, sensor_M, config, &shift, reason,
+                                       &relief);
   }
   else if (reason)
   {
     *reason = "not a facade";
   }
+  if (relief_offset_m)
+    *relief_offset_m = relief;
   if (shift_m)
     *shift_m = shift;
-  SurfaceCandidate moved = tracked;
-  moved.centre = point(eigen(tracked.centre) + shift * eigen(tracked.normal).normalized());
+  return movedAlongNormal(tracked, shift);
+}
+
+SurfaceCandidate movedAlongNormal(const SurfaceCandidate& facade, double shift_m)
+{
+  SurfaceCandidate moved = facade;
+  moved.centre = point(eigen(facade.centre) + shift_m * eigen(facade.normal).normalized());
   return moved;
 }
 

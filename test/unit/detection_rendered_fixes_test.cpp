@@ -270,6 +270,106 @@ TEST(StructureFixes, ThePillarAroundTheCylinderMission)
   EXPECT_LT(worst_drifted, 0.015);
 }
 
+double medianOf(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+TEST(StructureFixes, AnAnchoredFacadeReferencedOverTheViewsAlongThePath)
+{
+  // The plane mission's anchor (onboard.launch detector_anchor:=true): the facade faces along
+  // the plan and lies where the plan puts it, 4 m behind the hover (the front at y = 4 is its
+  // beam's face; the columns' faces are 7.5 cm behind it). From three hovers along the bottom
+  // row. Each fix's error on the true pose is the tracked facade's offset from the view's fit.
+  StructureTrackerConfig config;
+  config.facade_margin_m = 10.0;
+  const Eigen::Vector3d plan_normal(0.0, -1.0, 0.0);  // from the front to the plane y = 0
+  const std::vector<Pose> path = planeMissionPath();
+  // Each path view's fit (Huber centre) from the true front, and from its own front layer.
+  // (Its points fit no better than the detection's, 8-12 cm RMS: max_rms_detection_ratio.)
+  FitQuality relief_quality;
+  relief_quality.rms_residual_m = 0.1;
+  const FacadeFit true_front{Eigen::Vector3d(0.0, 4.0, 3.0),
+                             plan_normal,
+                             Eigen::Vector3d(1.0, 0.0, 0.0),
+                             22.0,
+                             6.0,
+                             4.0,
+                             relief_quality};
+  const StructureTracker on_true_front(true_front, config);
+  std::vector<double> fit_from_front, relief;
+  std::uint64_t seed = 100;
+  for (const Pose& pose : path)
+  {
+    const RenderedView view =
+        renderView(kWarehouse, 1, pose.base_M, pose.yaw_deg * kPi / 180.0, "plane", ++seed);
+    const StructureAlignment a =
+        on_true_front.align(seenThrough(view, Eigen::Vector3d::Zero()), view.sensor_M);
+    if (!a.valid)
+      continue;
+    ASSERT_TRUE(std::isfinite(a.front_layer_m));
+    fit_from_front.push_back(-plan_normal.dot(a.correction_m));
+    relief.push_back(-a.front_layer_m);
+  }
+  ASSERT_GE(fit_from_front.size(), 16u);
+  // Every fix's error with the facade tracked `offset` in front of the true front.
+  const auto figuresFor = [&](double offset)
+  {
+    Figures f;
+    for (double d : fit_from_front)
+      f.add(offset - d);
+    return f;
+  };
+  double rms_before = 0.0, rms_after = 0.0;
+  for (double accept_x : {-4.7, -5.8, -3.0})
+  {
+    const Eigen::Vector3d hover_base(accept_x, 0.0, 1.3);
+    const RenderedView hover = renderView(kWarehouse, 4, hover_base, kPi / 2.0, "plane", ++seed);
+    const DetectionResult result =
+        StructureDetector().detectFacade(hover.cloud_M, hover.sensor_M, hover.forward_M);
+    ASSERT_TRUE(result.facade) << result.summary;
+    std::string reason;
+    const FacadeFit turned = facadeParallelTo(*result.facade, plan_normal, 0.1, &reason);
+    ASSERT_TRUE(reason.empty()) << reason;
+    double anchor_shift = 0.0, shift = 0.0, relief_0 = 0.0;
+    const FacadeFit anchored = facadeAnchoredOnPlan(turned, hover_base, 4.0, &anchor_shift);
+    EXPECT_NEAR(anchored.normal.dot(anchored.centre_m - true_front.centre_m), 0.0, 1e-9);
+    facadeReferencedOnCloud(turned, seenThrough(hover, Eigen::Vector3d::Zero()), hover.sensor_M,
+                            config, &shift, &reason, &relief_0);
+    ASSERT_TRUE(reason.empty()) << reason;
+    // Before: the anchored facade moved by the detection cloud's fit from the detector's plane,
+    // which may lie on any of the relief's layers. Now: by the fit's offset from the front
+    // layer, in the detection cloud alone or as the median over it and the path's first views.
+    const Figures before = figuresFor(shift);
+    const Figures one_view = figuresFor(relief_0);
+    std::vector<double> offsets{relief_0};
+    for (std::size_t k = 0; k < relief.size() && offsets.size() < 15; ++k)
+      offsets.push_back(relief[k]);
+    const Figures over_views = figuresFor(medianOf(offsets));
+    std::cout << "  hover at x = " << accept_x << " m: the detector's plane "
+              << -100.0 * anchor_shift << " cm from the front, the fit " << 100.0 * shift
+              << " cm from it and " << 100.0 * relief_0
+              << " cm from the front layer; the fixes' errors on the true pose (mean, RMS, worst): "
+                 "before "
+              << 100.0 * before.mean() << " / " << 100.0 * before.rms() << " / "
+              << 100.0 * before.worst << " cm, on the detection cloud's front layer "
+              << 100.0 * one_view.mean() << " / " << 100.0 * one_view.rms() << " / "
+              << 100.0 * one_view.worst << " cm, over " << offsets.size() << " views "
+              << 100.0 * over_views.mean() << " / " << 100.0 * over_views.rms() << " / "
+              << 100.0 * over_views.worst << " cm\n";
+    rms_before += before.rms() / 3.0;
+    rms_after += over_views.rms() / 3.0;
+    // Measured: before 4.5 / 3.0 / 3.3 cm RMS (mean +4.1 / +2.2 / +2.3 cm), over 15 views
+    // 2.0-2.3 cm RMS, mean within 0.6 cm, worst 4.5-4.9 cm.
+    EXPECT_LT(std::abs(over_views.mean()), 0.012);
+    EXPECT_LT(over_views.rms(), 0.025);
+    EXPECT_LT(over_views.worst, 0.055);
+  }
+  EXPECT_LT(rms_after, rms_before - 0.005);
+}
+
 }  // namespace
 }  // namespace detection
 }  // namespace surface_teleop

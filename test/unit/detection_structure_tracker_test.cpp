@@ -256,6 +256,91 @@ TEST(StructureTracker, AFacadeWithReliefIsTrackedWhereTheTrackerSeesItInItsDetec
   EXPECT_NE(reason.find("min_points"), std::string::npos) << reason;
 }
 
+// A facade whose front is a beam (a third of the points, y = 4) with columns 7.5 cm behind it
+// (the rest), as the mezzanine's front: the tracker's fit lies between the two.
+std::vector<Eigen::Vector3d> beamAndColumns(const Eigen::Vector3d& drift, unsigned seed)
+{
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.015);
+  std::vector<Eigen::Vector3d> points;
+  for (double x = -3.0; x <= 3.0; x += 0.04)
+    for (double z = 1.0; z <= 4.0; z += 0.04)
+    {
+      const double depth = z > 3.0 ? 0.0 : 0.075;
+      points.push_back(Eigen::Vector3d(x, 4.0 + depth + noise(rng), z) + drift);
+    }
+  return points;
+}
+
+TEST(StructureTracker, EachViewOfAFacadeSaysHowFarItsFitLiesBehindItsFrontWhateverTheDrift)
+{
+  const StructureTracker tracker(facadeAtY4(0.08));
+  const Eigen::Vector3d sensor(0.0, 0.0, 2.5);
+  double first = std::nan("");
+  unsigned seed = 20;
+  for (double drift : {0.0, 0.05, -0.08})
+  {
+    const StructureAlignment a =
+        tracker.align(beamAndColumns(Eigen::Vector3d(0.0, drift, 0.0), ++seed), sensor);
+    ASSERT_TRUE(a.valid) << a.reason;
+    ASSERT_TRUE(std::isfinite(a.front_layer_m));
+    // The fit lies y_fit = 4 - correction in the cloud, the beam at 4 + drift; along the normal
+    // (-y) the front layer is (4 + drift - y_fit) in front of the fit.
+    const double beam_from_fit = -(drift + a.correction_m.y());
+    EXPECT_NEAR(a.front_layer_m, beam_from_fit, 0.01) << "drift " << drift;
+    EXPECT_GT(a.front_layer_m, 0.03);  // the columns pull the fit behind the beam
+    if (std::isnan(first))
+      first = a.front_layer_m;
+    EXPECT_NEAR(a.front_layer_m, first, 0.005) << "drift " << drift;  // the drift cancels
+  }
+  // The detection cloud says the same when the facade is referenced on it
+  double shift = 0.0, relief = 0.0;
+  std::string reason;
+  facadeReferencedOnCloud(facadeAtY4(0.08), beamAndColumns(Eigen::Vector3d::Zero(), 30), sensor,
+                          StructureTrackerConfig(), &shift, &reason, &relief);
+  ASSERT_TRUE(reason.empty()) << reason;
+  EXPECT_NEAR(relief, -first, 0.005);
+  EXPECT_NEAR(shift, relief, 0.01);  // the detected plane was on the beam
+  // and NaN when it gives no alignment; a pillar has no front layer
+  const std::vector<Eigen::Vector3d> nothing(10, Eigen::Vector3d(0.0, 1.0, 2.0));
+  facadeReferencedOnCloud(facadeAtY4(0.08), nothing, sensor, StructureTrackerConfig(), &shift,
+                          &reason, &relief);
+  EXPECT_TRUE(std::isnan(relief));
+  const StructureTracker pillar(squarePillar());
+  const Eigen::Vector3d corner_view(-3.0, -3.0, 2.0);
+  const StructureAlignment at_pillar =
+      pillar.align(seen(pillar, corner_view, Eigen::Vector3d::Zero(), 0.01, 3), corner_view);
+  ASSERT_TRUE(at_pillar.valid) << at_pillar.reason;
+  EXPECT_TRUE(std::isnan(at_pillar.front_layer_m));
+}
+
+TEST(FacadeReference, TakesTheMedianOfViewsSpreadAlongTheFacade)
+{
+  FacadeReference reference(4, 1.0);
+  EXPECT_TRUE(std::isnan(reference.offset_m()));
+  // The detection cloud's view, then views along the facade
+  EXPECT_TRUE(reference.add(-0.09, Eigen::Vector3d(-4.7, 0.0, 1.3)));
+  EXPECT_DOUBLE_EQ(reference.offset_m(), -0.09);
+  // a view from the same spot (a hover, a spin) adds nothing: it sees the same mix
+  EXPECT_FALSE(reference.add(-0.01, Eigen::Vector3d(-4.2, 0.0, 1.3)));
+  EXPECT_EQ(reference.views(), 1u);
+  EXPECT_TRUE(reference.add(-0.02, Eigen::Vector3d(-2.0, 0.0, 1.3)));
+  EXPECT_DOUBLE_EQ(reference.offset_m(), -0.055);                             // the median of two
+  EXPECT_FALSE(reference.add(std::nan(""), Eigen::Vector3d(0.0, 0.0, 1.3)));  // no front layer
+  EXPECT_TRUE(reference.add(-0.03, Eigen::Vector3d(1.0, 0.0, 1.3)));
+  // one view's outlier does not move the median far
+  EXPECT_DOUBLE_EQ(reference.offset_m(), -0.03);
+  EXPECT_FALSE(reference.complete());
+  EXPECT_TRUE(reference.add(-0.04, Eigen::Vector3d(4.0, 0.0, 1.3)));
+  EXPECT_DOUBLE_EQ(reference.offset_m(), -0.035);
+  EXPECT_TRUE(reference.complete());
+  // full: the reference stays
+  EXPECT_FALSE(reference.add(0.2, Eigen::Vector3d(7.0, 0.0, 1.3)));
+  EXPECT_DOUBLE_EQ(reference.offset_m(), -0.035);
+  EXPECT_THROW(FacadeReference(0, 1.0), std::invalid_argument);
+  EXPECT_THROW(FacadeReference(3, -1.0), std::invalid_argument);
+}
+
 TEST(StructureTracker, AFacadesGateFollowsTheFitSoThatADriftIsMeasuredInFull)
 {
   // Given a front of which a third lies on its plane (the beam) and the rest spreads evenly over
@@ -489,6 +574,12 @@ TEST(StructureTracker, ValidatesItsConfigAndModel)
   c.facade_heading_std_deg = -1.0;
   EXPECT_NE(validate(c).find("facade_heading_std_deg"), std::string::npos);
   EXPECT_THROW(StructureTracker(squarePillar(), c), std::invalid_argument);
+  c = StructureTrackerConfig();
+  c.facade_layer_band_m = c.gate_m;  // one band over the whole gate: no layers
+  EXPECT_NE(validate(c).find("facade_layer_band_m"), std::string::npos);
+  c = StructureTrackerConfig();
+  c.facade_front_layer_share = 0.0;
+  EXPECT_NE(validate(c).find("facade_front_layer_share"), std::string::npos);
   PillarFit bad = squarePillar();
   bad.side_m = 0.0;
   EXPECT_THROW(StructureTracker{bad}, std::invalid_argument);

@@ -15,7 +15,9 @@
 // independent_points of them count, and the result is refused when it moves more than
 // max_correction_m or leaves the points' RMS distance above max_rms_m. A facade's points seen
 // obliquely are not used (facade_max_incidence_deg), and its fix allows for the estimate's
-// heading error times the points' mean distance along it from the camera.
+// heading error times the points' mean distance along it from the camera. Each facade view
+// also gives its front layer, drift-free relative to its fit: a facade with relief is placed
+// from its front by the median of that offset over views (FacadeReference).
 //
 // No ROS. Frames: map (ENU, z up, m). align() is const: thread-safe.
 #pragma once
@@ -25,6 +27,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -79,6 +82,14 @@ struct StructureTrackerConfig
   // by e l across it, so a view that sees the facade to one side claims that much less (a
   // frontal view, with l near 0, none). 0: not allowed for.
   double facade_heading_std_deg = 0.5;
+  // A facade's front layer in each view (StructureAlignment::front_layer_m): along the normal,
+  // the used points' distances to the fitted model are histogrammed in bins of a third of
+  // facade_layer_band_m (lightly smoothed, 1 2 1); the bin nearest the sensor with at least
+  // facade_front_layer_share of the fullest one's points starts the front layer, whose points
+  // within half the band of its local maximum give its offset (their median). The band: 2.5
+  // sigma of a point's noise at the inspection distance.
+  double facade_layer_band_m = 0.075;
+  double facade_front_layer_share = 0.3;
 };
 
 // Empty when valid; otherwise names the first bad field.
@@ -99,6 +110,13 @@ struct StructureAlignment
   // A facade's: the used points' mean distance from the sensor along the facade (m, signed),
   // the lever of a heading error (facade_heading_std_deg). 0 for a pillar.
   double lateral_lever_m = 0.0;
+  // A facade's: where the used points' front layer lies from the fitted model (m along the
+  // normal, > 0 in front of it, towards the sensor; facade_layer_band_m), NaN for a pillar. The
+  // fit is the Huber centre of whatever relief the view holds (beams, columns, railings); its
+  // front layer is the structure's face nearest the camera. Both are measured in the same
+  // cloud through the same pose, so their difference does not depend on the estimate's drift:
+  // how far the view's mix of the relief puts the fit behind the front.
+  double front_layer_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 class StructureTracker
@@ -172,12 +190,49 @@ FacadeFit facadeParallelTo(const FacadeFit& seen, const Eigen::Vector3d& normal,
 // The fit is repeated (the gate follows the moved facade) until it moves less than 1 mm, at
 // most three times. `shift_m` (may be null): how far it moved along its normal (> 0: towards
 // the sensor). When the cloud gives no valid alignment the facade is returned unmoved and
-// `reason` (may be null) says why; otherwise `reason` is cleared.
+// `reason` (may be null) says why; otherwise `reason` is cleared. `relief_offset_m` (may be
+// null): how far the returned facade lies in front of the cloud's front layer as the tracker
+// finds it (minus StructureAlignment::front_layer_m; NaN without a valid alignment).
 FacadeFit facadeReferencedOnCloud(const FacadeFit& facade,
                                   const std::vector<Eigen::Vector3d>& points_M,
                                   const Eigen::Vector3d& sensor_M,
                                   const StructureTrackerConfig& config, double* shift_m,
-                                  std::string* reason);
+                                  std::string* reason, double* relief_offset_m = nullptr);
+
+// Where a facade with relief is tracked from its front: the median over views of how far the
+// tracker's fit lies in front of the view's front layer (StructureAlignment::front_layer_m, with
+// the sign turned; facadeReferencedOnCloud's relief_offset_m for the detection cloud). Each
+// view's offset is measured in its own cloud, so the estimate's drift does not enter it; one
+// view's mix of the relief (more columns, less beam) does, and the median over views spread
+// along the facade averages it. A view is taken only when its camera lies at least
+// `min_spacing_m` from every taken view's (views from one spot see one mix), and at most
+// `max_views` are taken.
+class FacadeReference
+{
+public:
+  // Throws std::invalid_argument when max_views is 0 or min_spacing_m is negative or not finite.
+  FacadeReference(std::size_t max_views, double min_spacing_m);
+
+  // True when the view was taken (the offset may have changed); false when it is full, the
+  // offset is not finite or the camera is too near a taken view's.
+  bool add(double relief_offset_m, const Eigen::Vector3d& sensor_M);
+
+  double offset_m() const;  // the median of the taken views' offsets; NaN before any
+  std::size_t views() const
+  {
+    return offsets_m_.size();
+  }
+  bool complete() const
+  {
+    return offsets_m_.size() >= max_views_;
+  }
+
+private:
+  std::size_t max_views_;
+  double min_spacing_m_;
+  std::vector<double> offsets_m_;
+  std::vector<Eigen::Vector3d> sensors_M_;
+};
 
 }  // namespace detection
 }  // namespace surface_teleop

@@ -63,6 +63,17 @@ struct CylinderDetectorParams
   // detected in (detection::facadeReferencedOnCloud), not on the detector's front layer: the
   // two differ by centimetres on a facade with relief, which every fix would carry.
   bool reference_facade_on_detection = true;
+  // Anchored on the plan (anchor_on_plan), the facade is placed from its front, where the plan
+  // puts it, by how far the tracker's fit lies from the front layer, and that is refined in
+  // flight: on a facade with relief the fit lies where the view's mix of its parts puts it
+  // (behind the front by the columns' share), and one view's mix is not the next's. Each view
+  // that gives a fix also gives, drift-free, how far its fit lies from its own front layer
+  // (detection::StructureAlignment::front_layer_m); the facade is tracked at the median of that
+  // offset over the detection cloud and up to reference_facade_views - 1 views with a fix, each
+  // seen from at least reference_facade_spacing_m from the others (detection::FacadeReference;
+  // 1: the detection cloud's alone).
+  int reference_facade_views = 15;
+  double reference_facade_spacing_m = 1.0;
   detection::StructureTracker::Config tracker;
 };
 
@@ -91,14 +102,19 @@ SurfaceCandidate anchoredOnPlan(const SurfaceCandidate& facade, const Eigen::Vec
 SurfaceCandidate parallelTo(const SurfaceCandidate& facade, const Eigen::Vector3d& normal,
                             double max_angle_rad, std::string* reason);
 
+// A facade candidate moved by `shift_m` along its normal (> 0: towards the side it faces).
+SurfaceCandidate movedAlongNormal(const SurfaceCandidate& facade, double shift_m);
+
 // `tracked` (a facade candidate: as seen, or anchored on the plan) moved along its normal by
 // what detection::facadeReferencedOnCloud moves `seen`, the facade as detected, on its own
-// cloud (map frame); `shift_m` and `reason` as there. Any other candidate is returned as it is.
+// cloud (map frame); `shift_m`, `reason` and `relief_offset_m` (may be null) as there. Any
+// other candidate is returned as it is.
 SurfaceCandidate referencedOnCloud(const SurfaceCandidate& tracked, const SurfaceCandidate& seen,
                                    const std::vector<Eigen::Vector3d>& cloud_M,
                                    const Eigen::Vector3d& sensor_M,
                                    const detection::StructureTracker::Config& config,
-                                   double* shift_m, std::string* reason);
+                                   double* shift_m, std::string* reason,
+                                   double* relief_offset_m = nullptr);
 
 // The SetSurface request of a candidate at `standoff_m` (> 0); empty message on success, else
 // why the candidate cannot be set (no structure, poor fit, bad stand-off).
