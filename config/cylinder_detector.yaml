@@ -26,6 +26,7 @@ position_fix_topic: /structure/position_fix
 reference_facade_on_detection: true  # track a facade where the tracker places it in its detection cloud
 reference_facade_views: 15           # ... at the median of its views' offsets of the fit from the front layer
 reference_facade_spacing_m: 1.0      # ... each view's camera this far from the others'
+own_front_limit_m: 0.04              # ... and each fix on its own view's front layer, within this of the median
 tracker:
   gate_m: 0.3                  # points farther from the structure are something else
   max_range_m: 8.0

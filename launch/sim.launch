@@ -29,9 +29,10 @@
        doc="on the surface, before the segments, the scripted operator accepts cylinder_detector's
             facade (detect_type) as an anchor: the planned surface stays, the structure's position
             fixes hold the VO's drift (doc/cylinder_detector.md, 'Anchors'); overrides detect"/>
-  <arg name="anchor_on_plan" default="false"
+  <arg name="anchor_on_plan" default="true"
        doc="the anchored facade is placed where the planned plane says it is (its fixes correct the
-            VO's drift since take-off) rather than where it was seen (they hold it)"/>
+            VO's drift since take-off, and it is referenced over the views along it) rather than
+            where it was seen (they hold it; doc/cylinder_detector.md, 'Anchors')"/>
   <arg name="mapping" default="true" doc="tsdf_mapper (needs perception); its map is saved to
        output_dir after the segments"/>
   <arg name="joystick" default="true" doc="with scenario:=none, start ground_station_joystick"/>

@@ -475,5 +475,13 @@ double FacadeReference::offset_m() const
   return n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
 }
 
+double FacadeReference::ownFrontCorrection_m(double relief_offset_m, double limit_m) const
+{
+  const double median = offset_m();
+  if (!std::isfinite(median) || !std::isfinite(relief_offset_m) || !(limit_m > 0.0))
+    return 0.0;
+  return std::max(-limit_m, std::min(limit_m, relief_offset_m - median));
+}
+
 }  // namespace detection
 }  // namespace surface_teleop

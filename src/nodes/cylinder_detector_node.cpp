@@ -186,7 +186,17 @@ private:
     fix.header.stamp = msg.header.stamp;
     fix.header.frame_id = params_.map_frame;
     const Eigen::Isometry3d T_M_B = tf2::transformToEigen(T_M_B_msg);
-    const Eigen::Vector3d position = T_M_B.translation() + a.correction_m;
+    Eigen::Vector3d correction_m = a.correction_m;
+    if (reference_ && std::isfinite(a.front_layer_m))
+    {
+      // The view's own front layer put on the front (from the reference it was aligned on),
+      // then the view taken into the reference.
+      correction_m +=
+          reference_->ownFrontCorrection_m(-a.front_layer_m, params_.own_front_limit_m) *
+          ros_glue::eigenNormal(tracked_);
+      refineFacadeReference(-a.front_layer_m, T_M_C.translation());
+    }
+    const Eigen::Vector3d position = T_M_B.translation() + correction_m;
     fix.pose.pose.position.x = position.x();
     fix.pose.pose.position.y = position.y();
     fix.pose.pose.position.z = position.z();
@@ -198,12 +208,10 @@ private:
             r < 3 && c < 3 ? a.covariance(r, c) : (r == c ? kUnknownVariance : 0.0);
     fix_pub_.publish(fix);
     ++fixes_published_;
-    if (std::isfinite(a.front_layer_m))
-      refineFacadeReference(-a.front_layer_m, T_M_C.translation());
     ROS_INFO_THROTTLE(10.0,
                       "cylinder_detector: fix from %zu points, correction (%.1f, %.1f) cm along "
                       "%d direction(s), RMS %.1f cm (%u of %u clouds)",
-                      a.points, 100.0 * a.correction_m.x(), 100.0 * a.correction_m.y(),
+                      a.points, 100.0 * correction_m.x(), 100.0 * correction_m.y(),
                       a.observed_directions, 100.0 * a.rms_m, fixes_published_, clouds_tracked_);
   }
 

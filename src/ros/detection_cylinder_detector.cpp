@@ -173,6 +173,7 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
   params.read("reference_facade_on_detection", &p.reference_facade_on_detection);
   params.read("reference_facade_views", &p.reference_facade_views);
   params.read("reference_facade_spacing_m", &p.reference_facade_spacing_m);
+  params.read("own_front_limit_m", &p.own_front_limit_m);
   if (p.mode != "cylinder" && p.mode != "plane")
     throw ParameterError("parameter " + params.resolved("mode") + " ('" + p.mode +
                          "') must be 'cylinder' or 'plane'");
@@ -208,6 +209,10 @@ CylinderDetectorParams readCylinderDetectorParams(const ParamReader& params)
                          " too: Accept would do nothing");
   readDetectorConfig(params, &p.detector);
   readTrackerConfig(params, &p.tracker);
+  if (!(std::isfinite(p.own_front_limit_m) && p.own_front_limit_m >= 0.0 &&
+        p.own_front_limit_m < p.tracker.gate_m))
+    throw ParameterError("parameter " + params.resolved("own_front_limit_m") +
+                         " must be in [0, tracker/gate_m)");
   return p;
 }
 
@@ -345,6 +350,11 @@ SurfaceCandidate referencedOnCloud(const SurfaceCandidate& tracked, const Surfac
   if (shift_m)
     *shift_m = shift;
   return movedAlongNormal(tracked, shift);
+}
+
+Eigen::Vector3d eigenNormal(const SurfaceCandidate& facade)
+{
+  return eigen(facade.normal).normalized();
 }
 
 SurfaceCandidate movedAlongNormal(const SurfaceCandidate& facade, double shift_m)

@@ -322,7 +322,7 @@ TEST(StructureFixes, AnAnchoredFacadeReferencedOverTheViewsAlongThePath)
       f.add(offset - d);
     return f;
   };
-  double rms_before = 0.0, rms_after = 0.0;
+  double rms_before = 0.0, rms_after = 0.0, rms_own_front = 0.0;
   for (double accept_x : {-4.7, -5.8, -3.0})
   {
     const Eigen::Vector3d hover_base(accept_x, 0.0, 1.3);
@@ -348,6 +348,17 @@ TEST(StructureFixes, AnAnchoredFacadeReferencedOverTheViewsAlongThePath)
     for (std::size_t k = 0; k < relief.size() && offsets.size() < 15; ++k)
       offsets.push_back(relief[k]);
     const Figures over_views = figuresFor(medianOf(offsets));
+    // Each fix with its own view's front layer put on the front (the node's own_front_limit_m
+    // default, 4 cm), on the reference over the views.
+    FacadeReference reference(15, 1.0);
+    reference.add(relief_0, hover.sensor_M);
+    for (std::size_t k = 0; k < relief.size(); ++k)
+      reference.add(relief[k], Eigen::Vector3d(static_cast<double>(k), 0.0, 0.0));  // 1 m apart
+    ASSERT_NEAR(reference.offset_m(), medianOf(offsets), 1e-12);
+    Figures own_front;
+    for (std::size_t k = 0; k < fit_from_front.size(); ++k)
+      own_front.add(reference.offset_m() - fit_from_front[k] +
+                    reference.ownFrontCorrection_m(relief[k], 0.04));
     std::cout << "  hover at x = " << accept_x << " m: the detector's plane "
               << -100.0 * anchor_shift << " cm from the front, the fit " << 100.0 * shift
               << " cm from it and " << 100.0 * relief_0
@@ -358,16 +369,25 @@ TEST(StructureFixes, AnAnchoredFacadeReferencedOverTheViewsAlongThePath)
               << 100.0 * one_view.mean() << " / " << 100.0 * one_view.rms() << " / "
               << 100.0 * one_view.worst << " cm, over " << offsets.size() << " views "
               << 100.0 * over_views.mean() << " / " << 100.0 * over_views.rms() << " / "
-              << 100.0 * over_views.worst << " cm\n";
+              << 100.0 * over_views.worst << " cm, each on its own front layer "
+              << 100.0 * own_front.mean() << " / " << 100.0 * own_front.rms() << " / "
+              << 100.0 * own_front.worst << " cm\n";
     rms_before += before.rms() / 3.0;
     rms_after += over_views.rms() / 3.0;
-    // Measured: before 4.5 / 3.0 / 3.3 cm RMS (mean +4.1 / +2.2 / +2.3 cm), over 15 views
-    // 2.0-2.3 cm RMS, mean within 0.6 cm, worst 4.5-4.9 cm.
+    // Measured: before 4.8 / 3.3 / 3.4 cm RMS (mean +4.2 / +2.4 / +2.5 cm), over 15 views
+    // 2.3 cm RMS from each, mean within 0.6 cm, worst 4.6-4.7 cm; each fix on its own front
+    // layer 1.0 cm RMS, mean -0.75 cm (the hazard stripes, 1 cm in front of the beam, are the
+    // front layer where they are in view), worst 3.0 cm.
     EXPECT_LT(std::abs(over_views.mean()), 0.012);
     EXPECT_LT(over_views.rms(), 0.025);
     EXPECT_LT(over_views.worst, 0.055);
+    EXPECT_LT(std::abs(own_front.mean()), 0.012);
+    EXPECT_LT(own_front.rms(), 0.015);
+    EXPECT_LT(own_front.worst, 0.04);
+    rms_own_front += own_front.rms() / 3.0;
   }
   EXPECT_LT(rms_after, rms_before - 0.005);
+  EXPECT_LT(rms_own_front, rms_after - 0.005);
 }
 
 }  // namespace

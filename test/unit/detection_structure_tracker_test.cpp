@@ -337,6 +337,13 @@ TEST(FacadeReference, TakesTheMedianOfViewsSpreadAlongTheFacade)
   // full: the reference stays
   EXPECT_FALSE(reference.add(0.2, Eigen::Vector3d(7.0, 0.0, 1.3)));
   EXPECT_DOUBLE_EQ(reference.offset_m(), -0.035);
+  // A view's own front layer: its offset from the median, within the limit
+  EXPECT_DOUBLE_EQ(reference.ownFrontCorrection_m(-0.055, 0.04), -0.02);
+  EXPECT_DOUBLE_EQ(reference.ownFrontCorrection_m(-0.135, 0.04), -0.04);  // another layer
+  EXPECT_DOUBLE_EQ(reference.ownFrontCorrection_m(0.1, 0.04), 0.04);
+  EXPECT_EQ(reference.ownFrontCorrection_m(-0.055, 0.0), 0.0);  // off
+  EXPECT_EQ(reference.ownFrontCorrection_m(std::nan(""), 0.04), 0.0);
+  EXPECT_EQ(FacadeReference(3, 1.0).ownFrontCorrection_m(-0.05, 0.04), 0.0);  // no view yet
   EXPECT_THROW(FacadeReference(0, 1.0), std::invalid_argument);
   EXPECT_THROW(FacadeReference(3, -1.0), std::invalid_argument);
 }

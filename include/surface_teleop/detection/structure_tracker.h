@@ -218,6 +218,14 @@ public:
   bool add(double relief_offset_m, const Eigen::Vector3d& sensor_M);
 
   double offset_m() const;  // the median of the taken views' offsets; NaN before any
+
+  // What to add to a view's correction along the facade's normal so that the view's own front
+  // layer, not its fit, lies on the front: its relief offset minus offset_m(), within
+  // +-limit_m (a view whose front layer was found on another of the relief's layers moves its
+  // fix by limit_m at most). 0 before any view, for a non-finite offset, or with limit_m 0.
+  // The fit follows the view's mix of the relief (2.3 cm RMS about the median on the
+  // mezzanine's front); its front layer is one face (1.0 cm RMS with a limit of 4 cm).
+  double ownFrontCorrection_m(double relief_offset_m, double limit_m) const;
   std::size_t views() const
   {
     return offsets_m_.size();

@@ -74,6 +74,11 @@ struct CylinderDetectorParams
   // 1: the detection cloud's alone).
   int reference_facade_views = 15;
   double reference_facade_spacing_m = 1.0;
+  // ... and each fix on it then puts the view's own front layer on the front, not its fit: the
+  // fit follows the view's mix of the relief, the front layer is one face. The view's offset of
+  // its fit from its front layer counts within +-own_front_limit_m of the reference's median
+  // (detection::FacadeReference::ownFrontCorrection_m); 0: the fit's fix as it is.
+  double own_front_limit_m = 0.04;
   detection::StructureTracker::Config tracker;
 };
 
@@ -104,6 +109,9 @@ SurfaceCandidate parallelTo(const SurfaceCandidate& facade, const Eigen::Vector3
 
 // A facade candidate moved by `shift_m` along its normal (> 0: towards the side it faces).
 SurfaceCandidate movedAlongNormal(const SurfaceCandidate& facade, double shift_m);
+
+// A facade candidate's unit normal (map frame).
+Eigen::Vector3d eigenNormal(const SurfaceCandidate& facade);
 
 // `tracked` (a facade candidate: as seen, or anchored on the plan) moved along its normal by
 // what detection::facadeReferencedOnCloud moves `seen`, the facade as detected, on its own
