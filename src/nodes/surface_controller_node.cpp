@@ -17,6 +17,7 @@
 #include <atomic>
 #include <memory>
 #include <mutex>
+#include <sstream>
 
 namespace surface_teleop
 {
@@ -432,16 +433,36 @@ private:
         withLinkCounts(ros_glue::toStatus(stale, *controller_, false, now, frame_id_)));
   }
 
+  // Calls an autopilot service; false with the reason when it is not there, did not answer
+  // or refused (then with its ack_data, which says why: doc/m100_sim.md for the simulator's).
+  template <typename Service>
+  bool callAutopilot(ros::ServiceClient& client, Service& srv, const std::string& what,
+                     std::string* reason)
+  {
+    const std::string name = client.getService();
+    if (!client.waitForExistence(ros::Duration(service_timeout_s_)))
+    {
+      std::ostringstream out;
+      out << "autopilot service " << name << " not available within " << service_timeout_s_
+          << " s (" << what << ")";
+      *reason = out.str();
+    }
+    else if (!client.call(srv))
+      *reason = "autopilot did not answer " + what + " on " + name;
+    else if (!srv.response.result)
+      *reason = "autopilot refused " + what + " on " + name + " (ack_data " +
+                std::to_string(srv.response.ack_data) + ")";
+    else
+      return true;
+    return false;
+  }
+
   bool callAuthority(std::string* reason)
   {
     SDKControlAuthority srv;
     srv.request.control_enable = SDKControlAuthority::Request::REQUEST_CONTROL;
-    if (!authority_client_.waitForExistence(ros::Duration(service_timeout_s_)) ||
-        !authority_client_.call(srv) || !srv.response.result)
-    {
-      *reason = "autopilot refused or did not answer " + authority_client_.getService();
+    if (!callAutopilot(authority_client_, srv, "the control authority", reason))
       return false;
-    }
     has_authority_ = true;
     return true;
   }
@@ -450,14 +471,7 @@ private:
   {
     DroneTaskControl srv;
     srv.request.task = task;
-    if (!task_client_.waitForExistence(ros::Duration(service_timeout_s_)) ||
-        !task_client_.call(srv) || !srv.response.result)
-    {
-      *reason = "autopilot refused or did not answer task " + std::to_string(task) + " on " +
-                task_client_.getService();
-      return false;
-    }
-    return true;
+    return callAutopilot(task_client_, srv, "task " + std::to_string(task), reason);
   }
 
   bool onSetSurface(SetSurface::Request& req, SetSurface::Response& res)

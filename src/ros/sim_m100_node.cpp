@@ -59,7 +59,7 @@ void fillAck(const sim::Ack& ack, std::uint8_t cmd_id, Response* res)
   res->result = ack.result;
   res->cmd_set = kCmdSetControl;
   res->cmd_id = cmd_id;
-  res->ack_data = ack.result ? 0 : 1;
+  res->ack_data = static_cast<std::uint32_t>(ack.result ? sim::AckCode::kOk : ack.code);
 }
 
 void checkRate(const ParamReader& params, const std::string& name, double rate_hz,
@@ -420,8 +420,10 @@ bool M100SimNode::onAuthority(
   const bool obtain = req.control_enable == req.REQUEST_CONTROL;
   sim::Ack ack;
   if (!authority_holder_.empty() && caller != authority_holder_)
-    ack = sim::Ack{false, "control authority held by " + authority_holder_ + ": " +
-                              (obtain ? "request" : "release") + " from " + caller + " refused"};
+    ack = sim::Ack{false,
+                   "control authority held by " + authority_holder_ + ": " +
+                       (obtain ? "request" : "release") + " from " + caller + " refused",
+                   sim::AckCode::kAuthorityHeld};
   else
   {
     ack = sim_->setControlAuthority(obtain);
@@ -443,8 +445,11 @@ bool M100SimNode::onTask(DroneTaskControl::Request& req, DroneTaskControl::Respo
   if (req.task == req.TASK_TAKEOFF || req.task == req.TASK_LAND || req.task == req.TASK_GOHOME)
     ack = sim_->startTask(static_cast<sim::Task>(req.task));
   else
-    ack = sim::Ack{false, "unknown task " + std::to_string(req.task)};
-  ROS_INFO_STREAM("m100_sim: task " << static_cast<int>(req.task) << ": " << ack.message);
+    ack = sim::Ack{false, "unknown task " + std::to_string(req.task), sim::AckCode::kUnknownTask};
+  if (ack.result)
+    ROS_INFO_STREAM("m100_sim: task " << static_cast<int>(req.task) << ": " << ack.message);
+  else
+    ROS_WARN_STREAM("m100_sim: task " << static_cast<int>(req.task) << " refused: " << ack.message);
   fillAck(ack, kCmdIdTask, &res);
   return true;
 }

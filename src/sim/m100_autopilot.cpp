@@ -27,11 +27,11 @@ constexpr double kHomeReachedSpeedMps = 0.05;
 
 Ack ok(const std::string& message)
 {
-  return Ack{true, message};
+  return Ack{true, message, AckCode::kOk};
 }
-Ack refused(const std::string& message)
+Ack refused(AckCode code, const std::string& message)
 {
-  return Ack{false, message};
+  return Ack{false, message, code};
 }
 }  // namespace
 
@@ -62,9 +62,9 @@ Ack M100Autopilot::setControlAuthority(bool obtain)
 Ack M100Autopilot::setArmed(bool arm, const QuadrotorModel::State& state)
 {
   if (!state.on_ground)
-    return refused("arming state can only change on the ground");
+    return refused(AckCode::kNotOnGround, "arming state can only change on the ground");
   if (phase_ != Phase::kIdle)
-    return refused("a task is running");
+    return refused(AckCode::kTaskRunning, "a task is running");
   armed_ = arm;
   return ok(arm ? "motors armed" : "motors disarmed");
 }
@@ -74,24 +74,26 @@ Ack M100Autopilot::startTask(Task task, const QuadrotorModel::State& state, doub
   switch (task)
   {
     case Task::kTakeoff:
-      if (!state.on_ground || phase_ != Phase::kIdle)
-        return refused("take-off needs the vehicle on the ground in standby");
+      if (!state.on_ground)
+        return refused(AckCode::kNotOnGround, "take-off needs the vehicle on the ground");
+      if (phase_ != Phase::kIdle)
+        return refused(AckCode::kTaskRunning, "take-off refused: a task is running");
       setHome(state.position_m);
       armed_ = true;  // DJI's take-off starts the motors itself
       phase_ = Phase::kTakeoff;
       break;
     case Task::kLand:
       if (state.on_ground || phase_ == Phase::kLanding || phase_ == Phase::kFinishingLanding)
-        return refused("landing needs the vehicle in the air");
+        return refused(AckCode::kNotInAir, "landing needs the vehicle in the air");
       phase_ = Phase::kLanding;
       break;
     case Task::kGoHome:
       if (state.on_ground || phase_ == Phase::kLanding || phase_ == Phase::kFinishingLanding)
-        return refused("go-home needs the vehicle in the air");
+        return refused(AckCode::kNotInAir, "go-home needs the vehicle in the air");
       phase_ = Phase::kGoHome;
       break;
     default:
-      return refused("unknown task");
+      return refused(AckCode::kUnknownTask, "unknown task");
   }
   phase_start_s_ = now_s;
   pending_.clear();

@@ -5,6 +5,7 @@ Waits for the scripted operator to finish its segments, computes the paper's ind
 ground truth (scripts/flight_report.py), writes the report next to the run, and fails when the
 flight is worse than the thresholds given as private parameters.
 """
+import collections
 import json
 import os
 import sys
@@ -14,15 +15,37 @@ import unittest
 import rospkg
 import rospy
 import rostest
+from rosgraph_msgs.msg import Log
 
 sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("surface_teleop"), "scripts"))
 import flight_report  # noqa: E402
+
+
+# The nodes' warnings and errors (rostest keeps no log of a test that ends early): the last
+# ones go with a failure's message and all of them, up to a bound, into node_warnings.log.
+NODE_WARNINGS = collections.deque(maxlen=500)
+LEVELS = {Log.WARN: "WARN", Log.ERROR: "ERROR", Log.FATAL: "FATAL"}
+
+
+def keep_warning(msg):
+    if msg.level in LEVELS:
+        NODE_WARNINGS.append("%.3f %s %s: %s" % (msg.header.stamp.to_sec(), LEVELS[msg.level],
+                                                 msg.name, msg.msg))
 
 
 class MissionCheck(unittest.TestCase):
     def setUp(self):
         self.output_dir = rospy.get_param("~output_dir")
         self.timeout_s = rospy.get_param("~timeout_s", 900.0)
+
+    def tearDown(self):
+        if os.path.isdir(self.output_dir):
+            with open(os.path.join(self.output_dir, "node_warnings.log"), "w") as f:
+                f.writelines(line + "\n" for line in list(NODE_WARNINGS))
+
+    def last_warnings(self, count=8):
+        lines = list(NODE_WARNINGS)[-count:]
+        return ("; the nodes' last warnings:\n  " + "\n  ".join(lines)) if lines else ""
 
     def wait_for_phase(self, wanted):
         path = os.path.join(self.output_dir, "timeline.json")
@@ -41,11 +64,15 @@ class MissionCheck(unittest.TestCase):
                 except ValueError:
                     phases = []  # being written
                 failed = [p for p in phases if p.startswith("failed")]
-                self.assertFalse(failed, "the scripted operator failed: %s" % failed)
+                if failed:
+                    time.sleep(1.0)  # the warnings logged with the failure reach /rosout_agg
+                self.assertFalse(failed, "the scripted operator failed: %s%s"
+                                 % (failed, self.last_warnings()))
                 if wanted in phases:
                     return
             time.sleep(1.0)
-        self.fail("the mission did not reach '%s' within %.0f s (wall)" % (wanted, self.timeout_s))
+        self.fail("the mission did not reach '%s' within %.0f s (wall)%s"
+                  % (wanted, self.timeout_s, self.last_warnings()))
 
     def test_mission_meets_the_targets(self):
         self.wait_for_phase("done")
@@ -178,4 +205,5 @@ class MissionCheck(unittest.TestCase):
 
 if __name__ == "__main__":
     rospy.init_node("mission_check")
+    rospy.Subscriber("/rosout_agg", Log, keep_warning, queue_size=100)
     rostest.rosrun("surface_teleop", "mission_check", MissionCheck, sys.argv)

@@ -151,16 +151,29 @@ TEST(M100Autopilot, GoHomeReturnsAboveTheTakeoffPointAndLands)
   EXPECT_LT(state(sim).position_m.head<2>().norm(), 0.2);
 }
 
-TEST(M100Autopilot, TasksAreRefusedInTheWrongFlightState)
+TEST(M100Autopilot, TasksAreRefusedInTheWrongFlightStateWithTheReason)
 {
   M100Sim sim(calmConfig());
-  EXPECT_FALSE(sim.startTask(Task::kLand).result);
-  EXPECT_FALSE(sim.startTask(Task::kGoHome).result);
+  const Ack land = sim.startTask(Task::kLand);
+  EXPECT_FALSE(land.result);
+  EXPECT_EQ(land.code, AckCode::kNotInAir);
+  EXPECT_EQ(sim.startTask(Task::kGoHome).code, AckCode::kNotInAir);
   EXPECT_TRUE(sim.setArmed(true).result);
   EXPECT_TRUE(sim.autopilot().armed());
+  // A second take-off while the first one runs, still on the ground.
+  const Ack first = sim.startTask(Task::kTakeoff);
+  EXPECT_TRUE(first.result);
+  EXPECT_EQ(first.code, AckCode::kOk);
+  const Ack second = sim.startTask(Task::kTakeoff);
+  EXPECT_FALSE(second.result);
+  EXPECT_EQ(second.code, AckCode::kTaskRunning);
   M100Sim flying = airborne();
-  EXPECT_FALSE(flying.startTask(Task::kTakeoff).result);
-  EXPECT_FALSE(flying.setArmed(false).result);  // no disarming in the air
+  const Ack takeoff = flying.startTask(Task::kTakeoff);
+  EXPECT_FALSE(takeoff.result);
+  EXPECT_EQ(takeoff.code, AckCode::kNotOnGround);
+  const Ack disarm = flying.setArmed(false);  // no disarming in the air
+  EXPECT_FALSE(disarm.result);
+  EXPECT_EQ(disarm.code, AckCode::kNotOnGround);
 }
 
 TEST(M100Autopilot, SetpointsWithoutAuthorityAreIgnored)

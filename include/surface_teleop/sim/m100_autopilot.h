@@ -60,10 +60,23 @@ struct SetpointResult
   std::string clamped;
 };
 
+// Why the autopilot refused a request; m100_sim sends it as the response's ack_data (0 on
+// success), so a refusal says its reason to a caller that sees only the DJI response.
+enum class AckCode : std::uint32_t
+{
+  kOk = 0,
+  kNotOnGround = 1,
+  kTaskRunning = 2,
+  kNotInAir = 3,
+  kUnknownTask = 4,
+  kAuthorityHeld = 5,
+};
+
 struct Ack
 {
   bool result = false;
   std::string message;
+  AckCode code = AckCode::kOk;
 };
 
 class M100Autopilot
