@@ -21,8 +21,9 @@ sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("surface_teleop"), "sc
 import flight_report  # noqa: E402
 
 
-# The nodes' warnings and errors (rostest keeps no log of a test that ends early): the last
-# ones go with a failure's message and all of them, up to a bound, into node_warnings.log.
+# The nodes' warnings and errors, from /rosout (rostest runs no rosout node: no /rosout_agg,
+# no rosout.log): the last ones go with a failure's message and all of them, up to a bound,
+# into node_warnings.log.
 NODE_WARNINGS = collections.deque(maxlen=500)
 LEVELS = {Log.WARN: "WARN", Log.ERROR: "ERROR", Log.FATAL: "FATAL"}
 
@@ -65,7 +66,7 @@ class MissionCheck(unittest.TestCase):
                     phases = []  # being written
                 failed = [p for p in phases if p.startswith("failed")]
                 if failed:
-                    time.sleep(1.0)  # the warnings logged with the failure reach /rosout_agg
+                    time.sleep(1.0)  # the warnings logged with the failure arrive
                 self.assertFalse(failed, "the scripted operator failed: %s%s"
                                  % (failed, self.last_warnings()))
                 if wanted in phases:
@@ -205,5 +206,5 @@ class MissionCheck(unittest.TestCase):
 
 if __name__ == "__main__":
     rospy.init_node("mission_check")
-    rospy.Subscriber("/rosout_agg", Log, keep_warning, queue_size=100)
+    rospy.Subscriber("/rosout", Log, keep_warning, queue_size=1000)
     rostest.rosrun("surface_teleop", "mission_check", MissionCheck, sys.argv)
