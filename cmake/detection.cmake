@@ -3,9 +3,14 @@
 find_package(PCL 1.10 REQUIRED COMPONENTS common filters features kdtree search sample_consensus
              segmentation)
 
-surface_teleop_core_library(detection SOURCES src/detection/structure_detector.cpp
+surface_teleop_core_library(detection SOURCES src/detection/front_layer.cpp
+                                            src/detection/structure_detector.cpp
                                             src/detection/structure_tracker.cpp
                             LIBS ${PCL_LIBRARIES} INCLUDES ${PCL_INCLUDE_DIRS})
+
+surface_teleop_unit_test(detection_front_layer_test
+                         SOURCES test/unit/detection_front_layer_test.cpp
+                         LIBS surface_teleop_detection)
 
 surface_teleop_unit_test(detection_structure_detector_test
                          SOURCES test/unit/detection_structure_detector_test.cpp

@@ -1,4 +1,5 @@
 #include "surface_teleop/detection/structure_detector.h"
+#include "surface_teleop/detection/front_layer.h"
 
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/voxel_grid.h>
@@ -813,11 +814,10 @@ DetectionResult StructureDetector::detectPillar(const pcl::PointCloud<pcl::Point
 
 // The facade is the face nearest the sensor: what the MAV would meet first. A structure made
 // of layers (a mezzanine's edge with the racks and goods a metre behind it) gives one vertical
-// plane to RANSAC at the coarse tolerance of the range, placed between the layers. Along the
-// fitted normal, the points' distances from the sensor are histogrammed in bins of band_m / 3
-// (smoothed over three: band_m wide); the nearest bin with at least `min_share` of the fullest
-// one starts the front layer, whose local maximum and the median of its points within `band_m`
-// give the plane's offset (along n).
+// plane to RANSAC at the coarse tolerance of the range, placed between the layers. The front
+// layer of the points' distances from the sensor along the fitted normal (front_layer.h,
+// smoothed over three equal bins: band_m wide) and the median of its points give the plane's
+// offset (along n).
 double frontLayerOffset(const Cloud& points, const Eigen::Vector2d& n,
                         const Eigen::Vector2d& towards, const Eigen::Vector2d& sensor,
                         double band_m, double min_share)
@@ -830,29 +830,13 @@ double frontLayerOffset(const Cloud& points, const Eigen::Vector2d& n,
     ranges.push_back(sign * (sensor_offset - Eigen::Vector2d(p.x, p.y).dot(n)));
   const double lo = *std::min_element(ranges.begin(), ranges.end());
   const double hi = *std::max_element(ranges.begin(), ranges.end());
-  const double bin_m = band_m / 3.0;
-  const auto bins = static_cast<std::size_t>(std::floor((hi - lo) / bin_m)) + 1;
-  std::vector<double> counts(bins, 0.0);
-  for (double r : ranges)
-    counts[static_cast<std::size_t>((r - lo) / bin_m)] += 1.0;
-  // Smoothed over three bins: a layer's noise spreads it over band_m.
-  std::vector<double> smooth(bins, 0.0);
-  for (std::size_t i = 0; i < bins; ++i)
-    smooth[i] = counts[i] + (i > 0 ? counts[i - 1] : 0.0) + (i + 1 < bins ? counts[i + 1] : 0.0);
-  const double peak = *std::max_element(smooth.begin(), smooth.end());
-  std::size_t front = 0;
-  while (front < bins && smooth[front] < min_share * peak)
-    ++front;
-  while (front + 1 < bins && smooth[front + 1] > smooth[front])
-    ++front;
-  const double front_range = lo + (static_cast<double>(front) + 0.5) * bin_m;
+  // Smoothed over three equal bins: a layer's noise spreads it over band_m.
+  const FrontLayer front = frontLayer(ranges, lo, hi, band_m, min_share, 1.0);
   std::vector<double> layer;
-  for (std::size_t i = 0; i < points.size(); ++i)
-  {
-    if (std::abs(ranges[i] - front_range) <= 0.5 * band_m)
-      layer.push_back(Eigen::Vector2d(points[i].x, points[i].y).dot(n));
-  }
-  return layer.empty() ? sensor_offset - sign * front_range : median(layer);
+  layer.reserve(front.members.size());
+  for (std::size_t i : front.members)
+    layer.push_back(Eigen::Vector2d(points[i].x, points[i].y).dot(n));
+  return layer.empty() ? sensor_offset - sign * front.centre : median(layer);
 }
 
 DetectionResult StructureDetector::detectFacade(const pcl::PointCloud<pcl::PointXYZ>& cloud_M,

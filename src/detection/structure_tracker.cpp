@@ -1,4 +1,5 @@
 #include "surface_teleop/detection/structure_tracker.h"
+#include "surface_teleop/detection/front_layer.h"
 
 #include "../sim/config_check.h"
 
@@ -64,36 +65,25 @@ namespace
 {
 // The front layer of a facade's points, from their distances to the model (> 0 towards the
 // sensor, all within +-gate_m): StructureTrackerConfig::facade_layer_band_m.
-double frontLayerOf(std::vector<double> distances, double gate_m, double band_m, double min_share)
+double frontLayerOf(const std::vector<double>& distances, double gate_m, double band_m,
+                    double min_share)
 {
-  const double bin_m = band_m / 3.0;
-  const auto bins = static_cast<std::size_t>(std::ceil(2.0 * gate_m / bin_m)) + 1;
-  std::vector<double> counts(bins, 0.0);
-  // Bin 0 is the front (+gate_m), the last one the back.
-  const auto binOf = [&](double d)
-  { return std::min(bins - 1, static_cast<std::size_t>(std::max(0.0, (gate_m - d) / bin_m))); };
+  // Depth from the front of the gate (+gate_m), smoothed lightly (1 2 1): a layer's noise
+  // spreads it over a few bins, and two layers a band apart (a beam and the columns behind it)
+  // keep a valley between them.
+  std::vector<double> depths;
+  depths.reserve(distances.size());
   for (double d : distances)
-    counts[binOf(d)] += 1.0;
-  // Smoothed lightly (1 2 1): a layer's noise spreads it over a few bins, and two layers a band
-  // apart (a beam and the columns behind it) keep a valley between them.
-  std::vector<double> smooth(bins, 0.0);
-  for (std::size_t i = 0; i < bins; ++i)
-    smooth[i] =
-        2.0 * counts[i] + (i > 0 ? counts[i - 1] : 0.0) + (i + 1 < bins ? counts[i + 1] : 0.0);
-  const double peak = *std::max_element(smooth.begin(), smooth.end());
-  std::size_t front = 0;
-  while (front < bins && smooth[front] < min_share * peak)
-    ++front;
-  while (front + 1 < bins && smooth[front + 1] > smooth[front])
-    ++front;
-  const double front_m = gate_m - (static_cast<double>(front) + 0.5) * bin_m;
-  const auto end = std::remove_if(distances.begin(), distances.end(),
-                                  [&](double d) { return std::abs(d - front_m) > 0.5 * band_m; });
-  distances.erase(end, distances.end());
-  if (distances.empty())
-    return front_m;
-  const auto middle = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2);
-  std::nth_element(distances.begin(), middle, distances.end());
+    depths.push_back(gate_m - d);
+  const FrontLayer front = frontLayer(depths, 0.0, 2.0 * gate_m, band_m, min_share, 2.0);
+  std::vector<double> layer;
+  layer.reserve(front.members.size());
+  for (std::size_t i : front.members)
+    layer.push_back(distances[i]);
+  if (layer.empty())
+    return gate_m - front.centre;
+  const auto middle = layer.begin() + static_cast<std::ptrdiff_t>(layer.size() / 2);
+  std::nth_element(layer.begin(), middle, layer.end());
   return *middle;
 }
 
@@ -338,9 +328,8 @@ StructureAlignment StructureTracker::align(const std::vector<Eigen::Vector3d>& p
         distances.push_back(r);
     }
     if (!distances.empty())
-      out.front_layer_m =
-          frontLayerOf(std::move(distances), config_.gate_m, config_.facade_layer_band_m,
-                       config_.facade_front_layer_share);
+      out.front_layer_m = frontLayerOf(distances, config_.gate_m, config_.facade_layer_band_m,
+                                       config_.facade_front_layer_share);
   }
 
   std::ostringstream reason;
