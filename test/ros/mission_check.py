@@ -21,9 +21,9 @@ sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("surface_teleop"), "sc
 import flight_report  # noqa: E402
 
 
-# The nodes' warnings and errors, from /rosout (rostest runs no rosout node: no /rosout_agg,
-# no rosout.log): the last ones go with a failure's message and all of them, up to a bound,
-# into node_warnings.log.
+# The nodes' warnings and errors, from /rosout (under rostest nothing publishes /rosout_agg and
+# no rosout.log is written): the last ones go with a failure's message and all of them, up to a
+# bound, into node_warnings.log.
 NODE_WARNINGS = collections.deque(maxlen=500)
 LEVELS = {Log.WARN: "WARN", Log.ERROR: "ERROR", Log.FATAL: "FATAL"}
 
